@@ -1,0 +1,247 @@
+"""The ``spar`` command line.
+
+``spar analyze TOPIC`` runs one of the thesis' analyses for the loaded robot (the ``thesis``
+preset unless ``--config FILE`` or ``--set KEY=VALUE`` change it) and prints a small table, or
+with ``--json`` one JSON document on stdout. An error is one line on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+import numpy as np
+
+from server.analyses import (
+    Document,
+    kinematics_document,
+    render_kinematics,
+    render_statics,
+    render_workspace,
+    statics_document,
+    workspace_document,
+)
+from server.config_file import ConfigError, load_robot_params
+from sim.kinematics import KinematicsError
+from sim.params import ParameterError, RobotParams
+from sim.statics import LoadCase
+from sim.units import foot
+
+__all__ = ["main"]
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+class _UserError(Exception):
+    """An input the analyses refuse; printed as one line."""
+
+
+def _robot_options() -> _Parser:
+    common = _Parser(add_help=False)
+    common.add_argument(
+        "--config", type=Path, metavar="FILE", help="TOML file overriding the thesis preset"
+    )
+    common.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one parameter, e.g. geometry.base_radius_m=0.3 (repeatable)",
+    )
+    common.add_argument("--json", action="store_true", help="print one JSON document")
+    return common
+
+
+def _load_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--load-kg", type=float, default=0.0, metavar="M", help="endpoint load mass"
+    )
+    parser.add_argument(
+        "--spine-force-n",
+        type=float,
+        metavar="F",
+        help="spine force (default: the minimum that keeps every cable taut, eq 4.5)",
+    )
+    parser.add_argument("--no-gravity", action="store_true", help="weightless (space) case")
+    parser.add_argument("--no-counterbalance", action="store_true", help="remove the counterweight")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``spar`` argument parser."""
+    parser = _Parser(
+        prog="spar",
+        description="Spar: console and simulator for a parallel cable-controlled manipulator.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    analyze = commands.add_parser(
+        "analyze", help="run one of the thesis' analyses", description="Run a thesis analysis."
+    )
+    topics = analyze.add_subparsers(dest="topic", required=True, parser_class=_Parser)
+    common = _robot_options()
+
+    kinematics = topics.add_parser(
+        "kinematics",
+        parents=[common],
+        help="joint ↔ endpoint ↔ cable lengths, workspace membership (ch 3)",
+        description="The pose from one entry point: endpoint, joint or cable lengths (SI).",
+    )
+    entry = kinematics.add_mutually_exclusive_group(required=True)
+    entry.add_argument("--endpoint", nargs=3, type=float, metavar=("X", "Y", "Z"), help="m")
+    entry.add_argument(
+        "--joint", nargs=3, type=float, metavar=("R", "THETA1", "THETA2"), help="m rad rad"
+    )
+    entry.add_argument("--cables", nargs=3, type=float, metavar=("L1", "L2", "L3"), help="m")
+
+    statics = topics.add_parser(
+        "statics",
+        parents=[common],
+        help="cable tensions, minimum spine force, maximum load (ch 4)",
+        description="Statics at one endpoint position (SI; tension positive when pulling).",
+    )
+    statics.add_argument(
+        "--endpoint", nargs=3, type=float, required=True, metavar=("X", "Y", "Z"), help="m"
+    )
+    statics.add_argument(
+        "--force-n",
+        nargs=3,
+        type=float,
+        default=(0.0, 0.0, 0.0),
+        metavar=("FX", "FY", "FZ"),
+        help="force the environment applies to the endpoint, base frame, N",
+    )
+    _load_options(statics)
+
+    workspace = topics.add_parser(
+        "workspace",
+        parents=[common],
+        help="worst-case tension and spine force over the workspace (figs 4.2–4.6)",
+        description="Max cable tension and min spine force over spine length × spine angle.",
+    )
+    _load_options(workspace)
+    workspace.add_argument(
+        "--spine-length-m",
+        nargs=2,
+        type=float,
+        default=(foot(2.0), foot(8.0)),
+        metavar=("MIN", "MAX"),
+        help="spine length range (default 2–8 ft, as chapter 4)",
+    )
+    workspace.add_argument(
+        "--lengths", type=int, default=13, metavar="N", help="spine lengths on the grid"
+    )
+    workspace.add_argument(
+        "--angles", type=int, default=7, metavar="N", help="spine angles, 0 to the limit"
+    )
+    workspace.add_argument("--plot", type=Path, metavar="FILE.png", help="write a figure")
+    return parser
+
+
+def _load_case(args: argparse.Namespace) -> LoadCase:
+    if args.load_kg < 0.0 or not math.isfinite(args.load_kg):
+        raise _UserError(f"--load-kg {args.load_kg:g}: the load mass must be ≥ 0 kg")
+    if args.spine_force_n is not None and not math.isfinite(args.spine_force_n):
+        raise _UserError("--spine-force-n must be a finite number of newtons")
+    gravity = not args.no_gravity
+    force = getattr(args, "force_n", (0.0, 0.0, 0.0))
+    if not all(math.isfinite(f) for f in force):
+        raise _UserError("--force-n components must be finite numbers of newtons")
+    return LoadCase(
+        load_mass_kg=args.load_kg,
+        external_force_n=(float(force[0]), float(force[1]), float(force[2])),
+        spine_gravity=gravity,
+        load_gravity=gravity,
+        counterbalance=gravity and not args.no_counterbalance,
+    )
+
+
+def _finite_point(values: Sequence[float], option: str) -> list[float]:
+    if not all(math.isfinite(v) for v in values):
+        raise _UserError(f"{option} values must be finite numbers")
+    return [float(v) for v in values]
+
+
+def _run_kinematics(params: RobotParams, args: argparse.Namespace) -> tuple[Document, str]:
+    if args.endpoint is not None:
+        document = kinematics_document(
+            params, endpoint_m=_finite_point(args.endpoint, "--endpoint")
+        )
+    elif args.joint is not None:
+        joint = _finite_point(args.joint, "--joint")
+        if joint[0] <= 0.0:
+            raise _UserError(f"--joint R = {joint[0]:g}: the spine length must be > 0 m")
+        document = kinematics_document(params, joint=joint)
+    else:
+        cables = _finite_point(args.cables, "--cables")
+        if min(cables) <= 0.0:
+            raise _UserError("--cables lengths must be > 0 m")
+        document = kinematics_document(params, cable_lengths_m=cables)
+    return document, render_kinematics(document)
+
+
+def _run_statics(params: RobotParams, args: argparse.Namespace) -> tuple[Document, str]:
+    endpoint = _finite_point(args.endpoint, "--endpoint")
+    if endpoint[2] <= 0.0:
+        raise _UserError(
+            f"--endpoint z = {endpoint[2]:g}: the endpoint must be above the base plane"
+        )
+    document = statics_document(
+        params, endpoint, _load_case(args), spine_force_n=args.spine_force_n
+    )
+    return document, render_statics(document)
+
+
+def _run_workspace(params: RobotParams, args: argparse.Namespace) -> tuple[Document, str]:
+    low, high = args.spine_length_m
+    if not (0.0 < low < high) or not math.isfinite(high):
+        raise _UserError("--spine-length-m needs 0 < MIN < MAX")
+    if not (2 <= args.lengths <= 200 and 2 <= args.angles <= 200):
+        raise _UserError("--lengths and --angles must each be between 2 and 200")
+    case = _load_case(args)
+    document, grid = workspace_document(
+        params,
+        case,
+        spine_length_m=np.linspace(low, high, args.lengths),
+        spine_angle_rad=np.linspace(0.0, params.geometry.spine_angle_max_rad, args.angles),
+        spine_force_n=args.spine_force_n,
+    )
+    if args.plot is not None:
+        from server.plots import plot_statics_map  # matplotlib only when a plot is asked for
+
+        load = f"{case.load_mass_kg:g} kg load" if case.load_mass_kg else "unloaded"
+        balance = "counterbalanced" if case.counterbalance else "no counterbalance"
+        gravity = "" if document["gravity"] else ", zero gravity"
+        plot_statics_map(grid, args.plot, title=f"{params.name}: {load}, {balance}{gravity}")
+    return document, render_workspace(document)
+
+
+_TOPICS = {"kinematics": _run_kinematics, "statics": _run_statics, "workspace": _run_workspace}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``spar`` with ``argv`` (default: the process arguments); return the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        params = load_robot_params(args.config, args.set)
+        document, table = _TOPICS[args.topic](params, args)
+    except (_UserError, ConfigError, ParameterError, KinematicsError, OSError) as exc:
+        print(f"spar: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    print(json.dumps(document, allow_nan=False) if args.json else table)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
