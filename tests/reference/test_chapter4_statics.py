@@ -18,6 +18,7 @@ from sim.params import RobotParams
 from sim.statics import LoadCase, min_spine_force
 from sim.statics_map import StaticsMap, statics_map
 from sim.units import LBF_N, foot, inch, lbf, lbm
+from tests.conftest import PARAMS
 
 pytestmark = pytest.mark.reference
 
@@ -27,9 +28,9 @@ READ_OFF_PLOT = 0.25
 LENGTHS_M = np.linspace(foot(2.0), foot(8.0), 25)  # every 3 in, as figs 4.2–4.6's axis
 ANGLES_RAD = np.radians(np.arange(0.0, 61.0, 5.0))
 UNLOADED = LoadCase()
-LOADED = LoadCase(load_mass_kg=lbm(1.0))  # the 1 lbm design load
+LOADED = LoadCase(load_mass_kg=PARAMS.masses.design_load_kg)  # the 1 lbm design load (ch 2)
 UNLOADED_NO_CB = LoadCase(counterbalance=False)
-LOADED_NO_CB = LoadCase(load_mass_kg=lbm(1.0), counterbalance=False)
+LOADED_NO_CB = LoadCase(load_mass_kg=PARAMS.masses.design_load_kg, counterbalance=False)
 
 
 def _map(params: RobotParams, case: LoadCase, spine_force_n: float | None = None) -> StaticsMap:
