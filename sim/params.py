@@ -1,7 +1,7 @@
 """The frozen, validated parameter model of a robot, and user overrides of it.
 
 A :class:`RobotParams` holds everything about a robot that does not change while it runs —
-geometry, masses and the environment — grouped in sections. Every field is a plain float in SI
+geometry, masses, environment, drives, friction, controls, spine and structure — in sections. Every field is a plain float in SI
 units with the unit in its name, and carries its accepted range in its metadata; construction
 refuses a value outside that range (or NaN) with a :class:`ParameterError` that names the field
 and the range. Presets (``sim.presets``) build these objects with each constant's source beside
@@ -18,11 +18,17 @@ from dataclasses import dataclass, field
 from typing import Any, Final
 
 __all__ = [
+    "Amplifier",
+    "CableControl",
     "Environment",
+    "Friction",
     "Geometry",
+    "Motor",
     "ParameterError",
     "RobotParams",
+    "Spine",
     "SpineMasses",
+    "Structure",
     "parameter_keys",
     "with_overrides",
 ]
@@ -211,6 +217,184 @@ class Environment:
 
 
 @dataclass(frozen=True, kw_only=True)
+class Motor:
+    """One winch drive: DC gearmotor, gearbox and drum (chapter 5, Appendices 5.1 and 6.1).
+
+    Forces and masses are reflected to the drum surface, as chapter 6 does: the drive's force on
+    its cable is ``torque_constant · gear_ratio · current / winch_radius`` (the gearbox losses
+    are in the measured friction of :class:`Friction`; the efficiency enters the power figures
+    of chapter 8).
+    """
+
+    torque_constant_n_m_a: float = _param(unit="N·m/A", gt=0.0)
+    back_emf_v_s_rad: float = _param(unit="V·s/rad", gt=0.0)
+    resistance_ohm: float = _param(unit="Ω", gt=0.0)
+    """Terminal resistance at the ambient temperature."""
+    gear_ratio: float = _param(unit="", gt=0.0)
+    gear_efficiency: float = _param(unit="", gt=0.0, le=1.0)
+    winch_radius_m: float = _param(unit="m", gt=0.0)
+    drum_mass_kg: float = _param(unit="kg", gt=0.0)
+    """Motor, gearbox and drum inertia reflected to the drum surface (Mmotor)."""
+    viscous_damping_n_s_m: float = _param(unit="N·s/m", ge=0.0)
+    """Equivalent viscous damping at the drum surface (Beq)."""
+    thermal_resistance_c_w: float = _param(unit="°C/W", gt=0.0)
+    thermal_time_constant_s: float = _param(unit="s", gt=0.0)
+    winding_temp_max_c: float = _param(unit="°C", gt=0.0)
+    winding_temp_fault_margin_c: float = _param(unit="°C", ge=0.0)
+    """The thermal fault trips this far below the maximum winding temperature."""
+    ambient_temp_c: float = _param(unit="°C", ge=-50.0, le=100.0)
+    copper_temp_coefficient_1_c: float = _param(unit="1/°C", ge=0.0)
+
+    def __post_init__(self) -> None:
+        _validate_fields(self, "motor")
+        if self.ambient_temp_c >= self.winding_temp_max_c - self.winding_temp_fault_margin_c:
+            raise ParameterError(
+                "motor.ambient_temp_c must be below the fault temperature "
+                "motor.winding_temp_max_c - motor.winding_temp_fault_margin_c"
+            )
+
+    @property
+    def force_constant_n_a(self) -> float:
+        """Drum-surface force per ampere, Kt·Gr/Rw, N/A."""
+        return self.torque_constant_n_m_a * self.gear_ratio / self.winch_radius_m
+
+    @property
+    def continuous_current_a(self) -> float:
+        """The current whose steady winding loss heats the winding to its maximum at stall,
+        √((Tmax − Tamb)/(Rth·R)), A (Appendix 5.1 thermal constants)."""
+        rise = self.winding_temp_max_c - self.ambient_temp_c
+        hot = self.resistance_ohm * (1.0 + self.copper_temp_coefficient_1_c * rise)
+        return math.sqrt(rise / (self.thermal_resistance_c_w * hot))
+
+
+@dataclass(frozen=True, kw_only=True)
+class Amplifier:
+    """The current-mode servo amplifier (chapter 5 "Servo Amplifiers")."""
+
+    transconductance_a_v: float = _param(unit="A/V", gt=0.0)
+    supply_voltage_v: float = _param(unit="V", gt=0.0)
+    peak_current_a: float = _param(unit="A", gt=0.0)
+    """Current limit for short transients."""
+    continuous_current_a: float = _param(unit="A", gt=0.0)
+    """The limit the amplifier folds back to when the RMS current stays above it."""
+    foldback_time_constant_s: float = _param(unit="s", gt=0.0)
+    """Time constant of the RMS-current estimate that triggers the fold-back."""
+
+    def __post_init__(self) -> None:
+        _validate_fields(self, "amplifier")
+        if self.continuous_current_a > self.peak_current_a:
+            raise ParameterError(
+                f"amplifier.continuous_current_a = {_num(self.continuous_current_a)} exceeds "
+                f"amplifier.peak_current_a = {_num(self.peak_current_a)}"
+            )
+
+
+@dataclass(frozen=True, kw_only=True)
+class Friction:
+    """Coulomb friction with a static (breakaway) and a lower sliding level (Table 4.1)."""
+
+    cable_static_n: float = _param(unit="N", ge=0.0)
+    """Per winch drive, at the drum surface."""
+    cable_sliding_n: float = _param(unit="N", ge=0.0)
+    spine_static_n: float = _param(unit="N", ge=0.0)
+    """Between rod and cylinder, along the spine."""
+    spine_sliding_n: float = _param(unit="N", ge=0.0)
+    stick_speed_m_s: float = _param(unit="m/s", gt=0.0)
+    """Below this speed a surface that the applied force cannot break away stays stuck."""
+
+    def __post_init__(self) -> None:
+        _validate_fields(self, "friction")
+        for part in ("cable", "spine"):
+            if getattr(self, f"{part}_sliding_n") > getattr(self, f"{part}_static_n"):
+                raise ParameterError(
+                    f"friction.{part}_sliding_n must not exceed friction.{part}_static_n"
+                )
+
+
+@dataclass(frozen=True, kw_only=True)
+class CableControl:
+    """The three analog cable-length loops and the command prefilter (chapter 6, Appendix 6.1).
+
+    Amplifier input u = K02·Klv·(L − Lref) + K03·Kv·L̇ (volts), current = Ksa·u: the position
+    stiffness is K02·Klv·Ksa·Kf and the rate gain K03·Kv·Ksa·Kf (Kf: the motor's force
+    constant). The proportional-only variant disconnects the tachometer.
+    """
+
+    position_amplifier_gain: float = _param(unit="V/V", gt=0.0)
+    """K02, the amplifier's gain on the potentiometer error ("open loop gain")."""
+    rate_amplifier_gain: float = _param(unit="V/V", ge=0.0)
+    """K03, the amplifier's gain on the tachometer."""
+    position_sensor_v_m: float = _param(unit="V/m", gt=0.0)
+    """Klv, potentiometer volts per metre of cable."""
+    tachometer_v_s_m: float = _param(unit="V·s/m", ge=0.0)
+    """Kv, tachometer volts per metre per second of cable."""
+    equivalent_mass_kg: float = _param(unit="kg", gt=0.0)
+    """Meq, all inertia reflected to one drum surface, for the chapter 6 linear loop model."""
+    prefilter_rad_s: float = _param(unit="rad/s", gt=0.0)
+    """Corner of the single-pole filter on the endpoint command."""
+
+    def __post_init__(self) -> None:
+        _validate_fields(self, "control")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Spine:
+    """Passive (pneumatic) and active (electric cable-drive) spine (chapters 5–7)."""
+
+    passive_force_n: float = _param(unit="N", ge=0.0)
+    """Accumulator force at the reference extension."""
+    passive_reference_extension_m: float = _param(unit="m", ge=0.0)
+    passive_force_change: float = _param(unit="", ge=0.0, lt=1.0)
+    """Fractional rise of the passive force from full extension to full retraction."""
+    stroke_m: float = _param(unit="m", gt=0.0)
+    active_force_max_n: float = _param(unit="N", gt=0.0)
+    """The active spine's largest force reference."""
+    active_drum_mass_kg: float = _param(unit="kg", gt=0.0)
+    """Two gearmotors on one drum, reflected to the drum surface."""
+    active_cable_stiffness_n_m: float = _param(unit="N/m", gt=0.0)
+    """Spine drive cable with the load-cell mount, drum to rod base."""
+    active_force_gain: float = _param(unit="A/N", gt=0.0)
+    """Amplifier current per newton of load-cell force error."""
+    active_tachometer_gain_a_s_m: float = _param(unit="A·s/m", ge=0.0)
+    """Amplifier current per metre per second of spine drum speed (damping)."""
+    min_force_margin_n: float = _param(unit="N", ge=0.0)
+    """Added to the eq 4.5 minimum by the active spine's minimum-force reference."""
+
+    def __post_init__(self) -> None:
+        _validate_fields(self, "spine")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Structure:
+    """Flexibility of the cable drives and the rod (chapter 9, Appendices 9.2–9.3).
+
+    Ka(R) and Kr(R) follow from these by the physics (see ``sim.flexible``): each cable drive is
+    the cable's axial stiffness over its free length in series with the drive's own compliance;
+    the rod is an overhung beam on the gland and piston, in series with the cylinder's bending.
+    """
+
+    rod_youngs_modulus_pa: float = _param(unit="Pa", gt=0.0)
+    rod_diameter_m: float = _param(unit="m", gt=0.0)
+    endpoint_rod_fraction: float = _param(unit="", ge=0.0, le=1.0)
+    """Share of the rod's mass lumped at the endpoint (Appendix 9.2: 23%)."""
+    cable_axial_stiffness_n: float = _param(unit="N", gt=0.0)
+    """E·A of one cable."""
+    cable_lead_m: float = _param(unit="m", ge=0.0)
+    """Cable length between flag block and drum."""
+    drive_stiffness_n_m: float = _param(unit="N/m", gt=0.0)
+    """Flag block, drum and tracking-spring compliance of one drive, in series with the cable."""
+    cylinder_bending_stiffness_n_m2: float = _param(unit="N·m²", gt=0.0)
+    """E·I of the cylinder with its gimbal mount."""
+    cable_damping_time_s: float = _param(unit="s", ge=0.0)
+    """Ba = Ka · this (stiffness-proportional structural damping, eq 9.12)."""
+    rod_damping_time_s: float = _param(unit="s", ge=0.0)
+    """Br = Kr · this."""
+
+    def __post_init__(self) -> None:
+        _validate_fields(self, "structure")
+
+
+@dataclass(frozen=True, kw_only=True)
 class RobotParams:
     """All fixed parameters of one robot, by section."""
 
@@ -218,9 +402,25 @@ class RobotParams:
     geometry: Geometry
     masses: SpineMasses
     environment: Environment
+    motor: Motor
+    amplifier: Amplifier
+    friction: Friction
+    control: CableControl
+    spine: Spine
+    structure: Structure
 
 
-_SECTIONS: Final = ("geometry", "masses", "environment")
+_SECTIONS: Final = (
+    "geometry",
+    "masses",
+    "environment",
+    "motor",
+    "amplifier",
+    "friction",
+    "control",
+    "spine",
+    "structure",
+)
 
 
 def parameter_keys() -> list[str]:
@@ -233,7 +433,18 @@ def parameter_keys() -> list[str]:
 
 
 def _section_class(name: str) -> type[Any]:
-    return {"geometry": Geometry, "masses": SpineMasses, "environment": Environment}[name]
+    classes: dict[str, type[Any]] = {
+        "geometry": Geometry,
+        "masses": SpineMasses,
+        "environment": Environment,
+        "motor": Motor,
+        "amplifier": Amplifier,
+        "friction": Friction,
+        "control": CableControl,
+        "spine": Spine,
+        "structure": Structure,
+    }
+    return classes[name]
 
 
 def with_overrides(params: RobotParams, overrides: Mapping[str, object]) -> RobotParams:

@@ -15,8 +15,20 @@ from typing import Final
 import numpy as np
 
 from sim.kinematics import cable_lengths, endpoint_from_spherical
-from sim.params import Environment, Geometry, ParameterError, RobotParams, SpineMasses
-from sim.units import LBM_KG, STANDARD_GRAVITY_M_S2, foot, inch, lbm
+from sim.params import (
+    Amplifier,
+    CableControl,
+    Environment,
+    Friction,
+    Geometry,
+    Motor,
+    ParameterError,
+    RobotParams,
+    Spine,
+    SpineMasses,
+    Structure,
+)
+from sim.units import INCH_M, LBF_N, LBM_KG, STANDARD_GRAVITY_M_S2, foot, inch, lbf, lbm
 
 __all__ = [
     "PRESETS",
@@ -112,6 +124,35 @@ def cable_length_max_for_design_workspace(
     return shortest + cable_capacity_m
 
 
+_CALIBRATED_DRIVE_STIFFNESS_N_M: Final = 45802.86  # 261.5 lbf/in
+_CALIBRATED_CYLINDER_EI_N_M2: Final = 542.59
+_CALIBRATED_CABLE_DAMPING_S: Final = 0.002
+_CALIBRATED_ROD_DAMPING_S: Final = 0.004
+_ACTIVE_FORCE_GAIN_A_N: Final = 2.18
+_ACTIVE_TACH_GAIN_A_S_M: Final = 37.6
+
+
+def _pittman_gm9434_winding_4() -> Motor:
+    """Pittman GM9434, winding #4, 11.5:1 gearbox, 1 in drum (Appendix 5.1, ch 5, App. 6.1)."""
+    return Motor(
+        torque_constant_n_m_a=45.9e-3,  # Appendix 5.1 item 18a (6.50 oz-in/A = .406 in lbf/A)
+        back_emf_v_s_rad=0.0459,  # Appendix 5.1 item 20
+        resistance_ohm=4.69,  # Appendix 5.1 item 19
+        gear_ratio=11.5,  # ch 5 Motors; Appendix 6.1 Gr
+        gear_efficiency=0.81,  # Appendix 5.1 torque ratings; eq 8.1 Ne
+        winch_radius_m=inch(0.5),  # ch 5 Winch Drums: 1 in diameter; Appendix 6.1 Rw
+        drum_mass_kg=0.020 * LBF_N / INCH_M,  # Appendix 6.1 Mmotor = .020 lbf s²/in
+        # (armature 4.17e-6 kg m², item 10a, × Gr²/Rw² = 3.42 kg; the drum adds the rest)
+        viscous_damping_n_s_m=0.13 * LBF_N / INCH_M,  # Appendix 6.1 Beq = .13 lbf s/in
+        thermal_resistance_c_w=17.1,  # Appendix 5.1 item 14
+        thermal_time_constant_s=12.0 * 60.0,  # Appendix 5.1 item 13: 12.0 min
+        winding_temp_max_c=155.0,  # Appendix 5.1 item 15
+        winding_temp_fault_margin_c=10.0,  # not in the thesis: trip 10 °C short of the maximum
+        ambient_temp_c=25.0,  # not in the thesis: a laboratory
+        copper_temp_coefficient_1_c=0.00393,  # copper (handbook): winding resistance vs °C
+    )
+
+
 def thesis() -> RobotParams:
     """The thesis' 3 DOF test robot (chapters 2, 4, 5 and 9; Appendix 3.1). SI units.
 
@@ -197,6 +238,69 @@ def thesis() -> RobotParams:
             design_load_kg=LBM_KG * 1.0,  # ch 2 guideline 2: "1 lbm inertial design load"
         ),
         environment=Environment(gravity_m_s2=STANDARD_GRAVITY_M_S2),
+        motor=_pittman_gm9434_winding_4(),
+        amplifier=Amplifier(
+            transconductance_a_v=1.2,  # ch 5 Servo Amplifiers: "1.2 amps/volts"; Appendix 6.1 Ksa
+            supply_voltage_v=30.0,  # ch 5: Aerotech 3010 "rated at ±30 volts"
+            peak_current_a=10.0,  # ch 5: "±10 amps peak"
+            continuous_current_a=3.0,  # ch 5: "±3 amps continuous" (28 lbf of cable tension)
+            # Not in the thesis: the time over which the amplifier's RMS current is judged
+            # against its continuous rating (a typical linear-amplifier I²t window).
+            foldback_time_constant_s=2.0,
+        ),
+        friction=Friction(
+            cable_static_n=lbf(3.2),  # Table 4.1, "motor alone ±3.2 lbf"
+            # Not in the thesis as a number: ch 6 "The static friction force decreases as the
+            # arm starts to move"; sliding friction taken as 3/4 of breakaway.
+            cable_sliding_n=0.75 * lbf(3.2),
+            spine_static_n=lbf(1.5),  # Table 4.1, "spine alone ±1.5 lbf"
+            spine_sliding_n=0.75 * lbf(1.5),
+            stick_speed_m_s=1.0e-4,  # 0.1 mm/s: far below any commanded motion
+        ),
+        control=CableControl(
+            position_amplifier_gain=1000.0,  # Appendix 6.1 K02 (the "open loop gain 1000")
+            rate_amplifier_gain=446.0,  # Appendix 6.1 K03
+            position_sensor_v_m=0.297 / INCH_M,  # Appendix 6.1 Klv = .297 V/in
+            tachometer_v_s_m=0.016 / INCH_M,  # Appendix 6.1 Kv = .016 V/(in/s)
+            equivalent_mass_kg=0.094 * LBF_N / INCH_M,  # Appendix 6.1 Meq = .094 lbf s²/in
+            prefilter_rad_s=6.2,  # ch 6: "single pole filter at 6.2 r/s (1hz)"
+        ),
+        spine=Spine(
+            passive_force_n=lbf(25.0),  # ch 4, ch 7: the 25 lbf passive spine
+            passive_reference_extension_m=inch(20.0),  # Table 4.1 operating point
+            passive_force_change=0.04,  # ch 5: "pressure difference ... between full extend
+            # and retract is 4%"
+            stroke_m=stroke,
+            # Not in the thesis as a limit: ch 5 puts the rod's Euler buckling load at 40 lbf at
+            # full extension; the active spine's force reference stops 5 lbf short of it.
+            active_force_max_n=lbf(35.0),
+            active_drum_mass_kg=2.0 * 0.020 * LBF_N / INCH_M,  # ch 5: two drive motors on one
+            # drum, each Appendix 6.1 Mmotor = .020 lbf s²/in
+            # Not in the thesis: the stiffness and the two gains of the force loop are chosen so
+            # that the loop meets fig 7.6 (0–100% rise ≈ .02 s, ≈ 5% overshoot): with the rod
+            # held by the cables, ωn² = k(1 + Kf·G)/m and 2ζωn = Kf·D/m give G and D for
+            # ωn = 162 rad/s, ζ = 0.69 (see test_active_spine_force_step).
+            active_cable_stiffness_n_m=2000.0,
+            active_force_gain=_ACTIVE_FORCE_GAIN_A_N,
+            active_tachometer_gain_a_s_m=_ACTIVE_TACH_GAIN_A_S_M,
+            min_force_margin_n=lbf(2.0),
+        ),
+        structure=Structure(
+            rod_youngs_modulus_pa=200.0e9,  # steel (handbook); ch 5: "The rod is steel"
+            rod_diameter_m=rod_diameter,
+            endpoint_rod_fraction=0.23,  # Appendix 9.2: "load and 23% of the rod mass"
+            # ch 5 Cable: 1/32 in 7×7 stainless aircraft cable. Handbook: metallic area 48% of
+            # the circle (3.68e-4 in²), strand modulus 12e6 psi: EA = 4420 lbf.
+            cable_axial_stiffness_n=lbf(4420.0),
+            cable_lead_m=foot(1.0),  # ch 5 Base and Layout: winches "about a foot" from blocks
+            # Calibrated (sim.calibration, docs/calibration.md), as ch 10 "Data Match" did:
+            # fitted to Table 9.2's six modal frequencies; Ka and Kr then vary with R by the
+            # physics alone.
+            drive_stiffness_n_m=_CALIBRATED_DRIVE_STIFFNESS_N_M,
+            cylinder_bending_stiffness_n_m2=_CALIBRATED_CYLINDER_EI_N_M2,
+            cable_damping_time_s=_CALIBRATED_CABLE_DAMPING_S,
+            rod_damping_time_s=_CALIBRATED_ROD_DAMPING_S,
+        ),
     )
 
 
