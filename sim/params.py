@@ -3,10 +3,10 @@
 A :class:`RobotParams` holds everything about a robot that does not change while it runs —
 geometry, masses, environment, drives, friction, controls, spine and structure — in sections.
 Every field is a plain float in SI units with the unit in its name, and carries its accepted
-range in its metadata; construction refuses a value outside that range (or NaN) with a :class:`ParameterError` that names the field
-and the range. Presets (``sim.presets``) build these objects with each constant's source beside
-it; users override fields by dotted key (``geometry.base_radius_m``) through
-:func:`with_overrides`.
+range in its metadata; construction refuses a value outside that range (or NaN) with a
+:class:`ParameterError` that names the field and the range. Presets (``sim.presets``) build
+these objects with each constant's source beside it; users override fields by dotted key
+(``geometry.base_radius_m``) through :func:`with_overrides`.
 """
 
 from __future__ import annotations
