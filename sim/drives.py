@@ -15,9 +15,11 @@ friction; a velocity that would change sign within a step stops at zero instead.
 
 The step is semi-implicit Euler with a fixed step. The drums' rate feedback is a stiff damper
 (rate gain/drum mass ≈ 4000 s⁻¹), so each drum's velocity update is implicit in its own damping
-(linearized backward Euler); every other term is explicit. The fastest oscillatory pole is the
-proportional loop's ≈ 190 rad/s (ω·dt = 0.095 at the 0.5 ms default step, a twentieth of the
-method's limit of 2).
+(linearized backward Euler); every other term is explicit. The fastest oscillatory poles are
+the active spine's cable on the rod and its force loop, ≈ 300 rad/s, and the proportional-only
+cable loop's 188 rad/s: ω·dt ≤ 0.15 at the 0.5 ms default step, a thirteenth of the method's
+stability limit of 2 (``tests/unit/test_plant.py`` checks the step against a four-times-finer
+one).
 """
 
 from __future__ import annotations
@@ -164,7 +166,9 @@ def advance(
 
         # cable drives: current from the analog loop, its limits, the drum's friction
         for k in range(3):
-            resistance = c.resistance * (1.0 + c.copper_coefficient * (temperature[k] - c.ambient_temp))
+            resistance = c.resistance * (
+                1.0 + c.copper_coefficient * (temperature[k] - c.ambient_temp)
+            )
             error = q[k] - cable_command[k]
             command = c.position_gain * error
             if rate_feedback:
@@ -202,10 +206,14 @@ def advance(
         # spine drive (active): force loop on the load cell with tachometer damping
         spine_current = 0.0
         if active_spine:
-            resistance = 0.5 * c.resistance * (
-                1.0 + c.copper_coefficient * (temperature[3] - c.ambient_temp)
+            resistance = (
+                0.5
+                * c.resistance
+                * (1.0 + c.copper_coefficient * (temperature[3] - c.ambient_temp))
             )
-            command = c.active_force_gain * (spine_force_command - spine_cable)
+            # the reference input is trimmed so that the loop settles on its reference
+            trim = 1.0 + 1.0 / (c.active_force_gain * c.force_constant)
+            command = c.active_force_gain * (trim * spine_force_command - spine_cable)
             command -= c.active_tach_gain * v[I_S]
             spine_current = _drive(c, command, v[I_S], resistance, mean_square[3], limits)
             out[OUT_VOLTAGE + 3] = limits[0]
@@ -257,5 +265,7 @@ def _heat(
 ) -> None:
     """Winding temperature (Appendix 5.1) and the amplifier's RMS² estimate of drive k."""
     capacity = c.thermal_time / c.thermal_resistance  # J/°C
-    temperature[k] += dt * (loss_w - (temperature[k] - c.ambient_temp) / c.thermal_resistance) / capacity
+    temperature[k] += (
+        dt * (loss_w - (temperature[k] - c.ambient_temp) / c.thermal_resistance) / capacity
+    )
     mean_square[k] += dt / c.foldback_time * (current * current - mean_square[k])

@@ -126,10 +126,10 @@ def cable_length_max_for_design_workspace(
 
 _CALIBRATED_DRIVE_STIFFNESS_N_M: Final = 45802.86  # 261.5 lbf/in
 _CALIBRATED_CYLINDER_EI_N_M2: Final = 542.59
-_CALIBRATED_CABLE_DAMPING_S: Final = 0.002
-_CALIBRATED_ROD_DAMPING_S: Final = 0.004
-_ACTIVE_FORCE_GAIN_A_N: Final = 2.18
-_ACTIVE_TACH_GAIN_A_S_M: Final = 37.6
+_CALIBRATED_CABLE_DAMPING_S: Final = 0.004
+_CALIBRATED_ROD_DAMPING_S: Final = 0.008
+_ACTIVE_FORCE_GAIN_A_N: Final = 0.1834
+_ACTIVE_TACH_GAIN_A_S_M: Final = 25.16
 
 
 def _pittman_gm9434_winding_4() -> Motor:
@@ -276,11 +276,12 @@ def thesis() -> RobotParams:
             active_force_max_n=lbf(35.0),
             active_drum_mass_kg=2.0 * 0.020 * LBF_N / INCH_M,  # ch 5: two drive motors on one
             # drum, each Appendix 6.1 Mmotor = .020 lbf s²/in
-            # Not in the thesis: the stiffness and the two gains of the force loop are chosen so
-            # that the loop meets fig 7.6 (0–100% rise ≈ .02 s, ≈ 5% overshoot): with the rod
-            # held by the cables, ωn² = k(1 + Kf·G)/m and 2ζωn = Kf·D/m give G and D for
-            # ωn = 162 rad/s, ζ = 0.69 (see test_active_spine_force_step).
-            active_cable_stiffness_n_m=2000.0,
+            # Not in the thesis: the spine cable's stiffness and the force loop's two gains.
+            # Calibrated on the nonlinear plant at 70 in (docs/calibration.md) to the three
+            # things the thesis measured of this loop: fig 7.6's 15 lbf force step (0–100% rise
+            # ≈ .02 s, ≈ 5% overshoot) and figs 7.4/7.5's 25 lbf held within ±16% (±4 lbf)
+            # during a Ze step, where the tachometer fights the slewing spine.
+            active_cable_stiffness_n_m=59030.0,
             active_force_gain=_ACTIVE_FORCE_GAIN_A_N,
             active_tachometer_gain_a_s_m=_ACTIVE_TACH_GAIN_A_S_M,
             min_force_margin_n=lbf(2.0),

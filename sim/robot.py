@@ -133,8 +133,17 @@ class SimulatedRobot:
         self._settings = (settings or RobotSettings()).validated(self.params)
         self._constants = plant_constants(self.params, self._settings.load_kg)
         self._ties = tie_points(self.params.geometry.base_radius_m)
-        home = np.array([0.0, 0.0, 0.5 * (self.params.geometry.spine_length_min_m
-                                          + self.params.geometry.spine_length_max_m)])
+        home = np.array(
+            [
+                0.0,
+                0.0,
+                0.5
+                * (
+                    self.params.geometry.spine_length_min_m
+                    + self.params.geometry.spine_length_max_m
+                ),
+            ]
+        )
         self._state = self._equilibrium(np.asarray(endpoint_m if endpoint_m is not None else home))
 
     # ----------------------------------------------------------------------------- settings
@@ -309,7 +318,9 @@ class SimulatedRobot:
             "motor_power_w": float(np.sum(losses[:3])),
             "spine_power_w": float(2.0 * losses[3]),
             "power_w": float(np.sum(losses[:3]) + 2.0 * losses[3]),
-            "current_limited": [bool(f > 0.5) for f in out[OUT_CURRENT_LIMITED : OUT_CURRENT_LIMITED + 3]],
+            "current_limited": [
+                bool(f > 0.5) for f in out[OUT_CURRENT_LIMITED : OUT_CURRENT_LIMITED + 3]
+            ],
             "voltage_saturated": [
                 bool(f > 0.5) for f in out[OUT_VOLTAGE_SATURATED : OUT_VOLTAGE_SATURATED + 3]
             ],
@@ -367,4 +378,3 @@ def _static_force(
     if not active:
         force[I_R] += passive_spine_force(c, q[I_R])
     return force[:8].copy()
-
