@@ -32,13 +32,13 @@ from sim.plant import I_R, I_S, N_COORDINATES, PlantConstants, smooth_dynamics
 
 __all__ = [
     "N_DRIVES",
+    "OUTPUT_SIZE",
     "OUT_CURRENT",
     "OUT_CURRENT_LIMITED",
     "OUT_SPINE_FORCE",
     "OUT_TENSION",
     "OUT_VOLTAGE",
     "OUT_VOLTAGE_SATURATED",
-    "OUTPUT_SIZE",
     "advance",
     "passive_spine_force",
 ]

@@ -356,4 +356,4 @@ def energy(
         w = c.base_gravity_moment_fixed + c.rod_rest_mass * (r - c.rod_cg_offset)
         potential += c.gravity * w * math.cos(q[I_TH1]) * math.sin(q[I_TH2])
         potential += c.gravity * c.endpoint_mass * r * math.cos(q[I_TH1E]) * math.sin(q[I_TH2E])
-    return kinetic + potential
+    return float(kinetic + potential)

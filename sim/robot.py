@@ -38,8 +38,18 @@ from sim.kinematics import (
     tie_points,
 )
 from sim.params import ParameterError, RobotParams
-from sim.plant import I_R, I_S, I_TH1, I_TH1E, I_TH2, I_TH2E, N_COORDINATES, PlantConstants
-from sim.plant import plant_constants, smooth_dynamics
+from sim.plant import (
+    I_R,
+    I_S,
+    I_TH1,
+    I_TH1E,
+    I_TH2,
+    I_TH2E,
+    N_COORDINATES,
+    PlantConstants,
+    plant_constants,
+    smooth_dynamics,
+)
 from sim.presets import thesis
 from sim.statics import LoadCase, min_spine_force
 
@@ -352,7 +362,7 @@ class SimulatedRobot:
             q[:8] = solution.x
         q[I_S] = q[I_R] + (spine_force / c.spine_cable_stiffness if active else 0.0)
         temperature = np.full(4, p.motor.ambient_temp_c)
-        state = _State(
+        return _State(
             q=q,
             v=np.zeros(N_COORDINATES),
             temperature_c=temperature,
@@ -363,7 +373,6 @@ class SimulatedRobot:
             cable_command_m=command,
             spine_force_command_n=spine_force if active else 0.0,
         )
-        return state
 
 
 def _static_force(
