@@ -20,18 +20,30 @@ from sim.kinematics import (
     joint_from_endpoint,
     spine_angles,
 )
+from sim.loop_analysis import analyze_loops
+from sim.modes import parallel_modes
 from sim.params import RobotParams
+from sim.power import PowerRun, PowerSaving
 from sim.statics import LoadCase, solve_statics
 from sim.statics_map import StaticsMap, statics_map
+from sim.step_response import StepResponse
 from sim.units import LBF_N
 from sim.workspace import check_workspace
 
 __all__ = [
     "kinematics_document",
+    "loop_document",
+    "modes_document",
+    "power_saving_document",
     "render_kinematics",
+    "render_loop",
+    "render_modes",
+    "render_power_saving",
     "render_statics",
+    "render_step",
     "render_workspace",
     "statics_document",
+    "step_document",
     "workspace_document",
 ]
 
@@ -192,3 +204,164 @@ def render_workspace(document: Document) -> str:
             lines.append(f"{length:9.3f}  " + "".join(f"{_fmt(v):>10}" for v in row))
         blocks.append("\n".join(lines))
     return "\n\n".join(blocks)
+
+
+def _pairs(values: list[complex]) -> list[list[float]]:
+    return [[float(v.real), float(v.imag)] for v in values]
+
+
+def modes_document(
+    params: RobotParams, spine_lengths_m: list[float], *, load_kg: float = 0.0
+) -> list[Document]:
+    """Closed-loop modes (eq 9.13) at each spine length: frequencies, damping, shapes."""
+    documents = []
+    for length in spine_lengths_m:
+        modes = parallel_modes(params, length, load_kg=load_kg)
+        documents.append(
+            {
+                "spine_length_m": length,
+                "load_kg": load_kg,
+                "parallel_hz": [m.frequency_hz for m in modes],
+                "parallel_damping": [m.damping_ratio for m in modes],
+                "parallel_shapes": [m.shape for m in modes],
+            }
+        )
+    return documents
+
+
+def render_modes(documents: list[Document]) -> str:
+    lines = ["R [m]    modes [Hz] (damping ratio)"]
+    for doc in documents:
+        modes = "  ".join(
+            f"{f:6.2f} ({z:.3f})"
+            for f, z in zip(doc["parallel_hz"], doc["parallel_damping"], strict=True)
+        )
+        lines.append(f"{doc['spine_length_m']:6.3f}   {modes}")
+    return "\n".join(lines)
+
+
+def loop_document(params: RobotParams) -> Document:
+    """The chapter 6 loop figures (figs 6.3, 6.5, 6.6)."""
+    result = analyze_loops(params)
+    return {
+        "proportional": {
+            "poles": _pairs(result.proportional_poles),
+            "damping": result.proportional_damping,
+            "natural_frequency_rad_s": result.proportional_natural_frequency_rad_s,
+        },
+        "pd": {
+            "crossover_rad_s": result.pd_crossover_rad_s,
+            "phase_margin_deg": result.pd_phase_margin_deg,
+            "closed_loop_poles": _pairs(result.pd_closed_loop_poles),
+        },
+    }
+
+
+def render_loop(document: Document) -> str:
+    p, pd = document["proportional"], document["pd"]
+    poles = ", ".join(f"{re:.1f}{im:+.1f}j" for re, im in p["poles"])
+    closed = ", ".join(f"{re:.1f}" for re, _ in pd["closed_loop_poles"])
+    return "\n".join(
+        [
+            f"proportional loop (gain 1000): poles {poles} rad/s, damping {p['damping']:.4f}",
+            f"PD loop: crossover {pd['crossover_rad_s']:.1f} rad/s, phase margin "
+            f"{pd['phase_margin_deg']:.1f}°, closed-loop poles {closed} rad/s",
+        ]
+    )
+
+
+def step_document(response: StepResponse, *, load_kg: float, spine: str) -> Document:
+    """Metrics and time series of a step (chapter 7, chapter 10 "Measurement Definitions")."""
+    return {
+        "axis": response.axis,
+        "spine_length_m": response.spine_length_m,
+        "load_kg": load_kg,
+        "spine": spine,
+        "metrics": {
+            "rise_time_60_s": _finite_or_none(response.rise_time_60_s),
+            "cable_overshoot": response.cable_overshoot,
+            "endpoint_magnitude": response.endpoint_magnitude,
+            "base_magnitude": response.base_magnitude,
+            "spine_force_deviation": response.spine_force_deviation,
+            "current_limited": response.current_limited,
+        },
+        "series": {
+            "t_s": _floats(response.t_s),
+            "cable_length_m": _floats(response.cable_length_m),
+            "cable_length_cmd_m": _floats(response.cable_command_m),
+            "theta1_rad": _floats(response.theta1_rad),
+            "theta1e_rad": _floats(response.theta1e_rad),
+            "spine_length_m": _floats(response.spine_length_series_m),
+            "spine_force_n": _floats(response.spine_force_n),
+        },
+    }
+
+
+def render_step(document: Document) -> str:
+    m = document["metrics"]
+    rise = m["rise_time_60_s"]
+    return "\n".join(
+        [
+            f"{document['axis']} step at R = {document['spine_length_m']:.3f} m, "
+            f"{document['load_kg']:g} kg load, {document['spine']} spine",
+            f"cable 60% rise time    {'never' if rise is None else f'{rise:.3f} s'}",
+            f"cable overshoot        {100 * m['cable_overshoot']:.1f} %",
+            f"endpoint magnitude θ1e {100 * m['endpoint_magnitude']:.1f} % of the step",
+            f"base magnitude θ1      {100 * m['base_magnitude']:.1f} % of the step",
+            f"spine force deviation  {100 * m['spine_force_deviation']:.1f} %",
+            f"current limited        {'yes' if m['current_limited'] else 'no'}",
+        ]
+    )
+
+
+def power_saving_document(results: list[PowerSaving], *, load_kg: float) -> Document:
+    """Passive 25 lbf spine vs minimum-force active spine on each trajectory (eqs 8.2–8.4)."""
+
+    def run(r: PowerRun) -> Document:
+        return {
+            "motor_w": r.motor_w,
+            "spine_w": r.spine_w,
+            "total_w": r.total_w,
+            "mean_spine_force_n": r.mean_spine_force_n,
+            "tracking_error_rms_m": r.tracking_error_rms_m,
+        }
+
+    durations = np.array([r.duration_s for r in results])
+    passive = float(np.average([r.passive.total_w for r in results], weights=durations))
+    active = float(np.average([r.active_minimum.total_w for r in results], weights=durations))
+    return {
+        "load_kg": load_kg,
+        "trajectories": [
+            {
+                "name": r.trajectory,
+                "duration_s": r.duration_s,
+                "passive": run(r.passive),
+                "active_minimum": run(r.active_minimum),
+                "saving": r.saving,
+            }
+            for r in results
+        ],
+        "total": {
+            "passive_w": passive,
+            "active_minimum_w": active,
+            "saving": 1.0 - active / passive,
+        },
+    }
+
+
+def render_power_saving(document: Document) -> str:
+    lines = [
+        f"load {document['load_kg']:g} kg: mean winding loss of all drives, W",
+        f"{'trajectory':22s}{'passive':>10s}{'active min':>12s}{'saving':>9s}",
+    ]
+    for t in document["trajectories"]:
+        lines.append(
+            f"{t['name']:22s}{t['passive']['total_w']:10.2f}"
+            f"{t['active_minimum']['total_w']:12.2f}{100 * t['saving']:8.0f}%"
+        )
+    total = document["total"]
+    lines.append(
+        f"{'all (time-weighted)':22s}{total['passive_w']:10.2f}{total['active_minimum_w']:12.2f}"
+        f"{100 * total['saving']:8.0f}%"
+    )
+    return "\n".join(lines)

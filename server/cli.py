@@ -13,24 +13,32 @@ import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
 from server.analyses import (
-    Document,
     kinematics_document,
+    loop_document,
+    modes_document,
+    power_saving_document,
     render_kinematics,
+    render_loop,
+    render_modes,
+    render_power_saving,
     render_statics,
+    render_step,
     render_workspace,
     statics_document,
+    step_document,
     workspace_document,
 )
 from server.config_file import ConfigError, load_robot_params
 from sim.kinematics import KinematicsError
 from sim.params import ParameterError, RobotParams
+from sim.robot import RobotSettings
 from sim.statics import LoadCase
-from sim.units import foot
+from sim.units import foot, inch
 
 __all__ = ["main"]
 
@@ -145,6 +153,71 @@ def build_parser() -> argparse.ArgumentParser:
         "--angles", type=int, default=7, metavar="N", help="spine angles, 0 to the limit"
     )
     workspace.add_argument("--plot", type=Path, metavar="FILE.png", help="write a figure")
+
+    modes = topics.add_parser(
+        "modes",
+        parents=[common],
+        help="closed-loop modes and shapes of the flexible robot (eq 9.13, Table 9.2)",
+        description="Modal frequencies, damping and shapes at the vertical (SI).",
+    )
+    modes.add_argument(
+        "--spine-length-m",
+        nargs="+",
+        type=float,
+        default=[inch(60.0), inch(70.0), inch(80.0)],
+        metavar="R",
+        help="spine lengths (default 60, 70, 80 in as Table 9.2)",
+    )
+    modes.add_argument("--load-kg", type=float, default=0.0, metavar="M", help="endpoint load")
+    modes.add_argument("--plot", type=Path, metavar="FILE.png", help="write the mode shapes")
+
+    loop = topics.add_parser(
+        "loop",
+        parents=[common],
+        help="cable-loop analysis: proportional and PD (figs 6.3, 6.5, 6.6)",
+        description="Poles, crossover and phase margin of one cable-length loop.",
+    )
+    loop.add_argument("--plot", type=Path, metavar="FILE.png", help="write the Bode plots")
+
+    step = topics.add_parser(
+        "step",
+        parents=[common],
+        help="step response on the nonlinear simulated robot (figs 7.2–7.7)",
+        description="A 1 in cable step from the vertical, through the prefilter.",
+    )
+    step.add_argument("--axis", choices=("x", "z"), default="x", help="Xe or Ze step")
+    step.add_argument(
+        "--spine-length-m", type=float, default=inch(70.0), metavar="R", help="spine length"
+    )
+    step.add_argument("--load-kg", type=float, default=0.0, metavar="M", help="endpoint load")
+    step.add_argument("--spine", choices=("passive", "active"), default="passive")
+    step.add_argument(
+        "--spine-force-n", type=float, default=None, metavar="F", help="active spine force"
+    )
+    step.add_argument(
+        "--proportional", action="store_true", help="proportional-only cable loops (no tach)"
+    )
+    step.add_argument("--duration-s", type=float, default=2.0, metavar="T")
+    step.add_argument("--plot", type=Path, metavar="FILE.png", help="write the time series")
+
+    power = topics.add_parser(
+        "power-saving",
+        parents=[common],
+        help="minimum-force active spine vs 25 lbf passive spine on the chapter 7 paths",
+        description="Mean winding loss of all drives (eqs 8.2–8.4) on each trajectory.",
+    )
+    power.add_argument("--load-kg", type=float, default=0.0, metavar="M", help="endpoint load")
+    power.add_argument(
+        "--trajectory", action="append", default=None, metavar="NAME", help="only these paths"
+    )
+
+    bench = commands.add_parser(
+        "bench", help="the benchmarks", description="Measure simulation speed (one core)."
+    )
+    bench.add_argument("--json", action="store_true", help="print one JSON document")
+    bench.add_argument(
+        "--seconds", type=float, default=20.0, metavar="S", help="simulated seconds per run"
+    )
     return parser
 
 
@@ -172,7 +245,7 @@ def _finite_point(values: Sequence[float], option: str) -> list[float]:
     return [float(v) for v in values]
 
 
-def _run_kinematics(params: RobotParams, args: argparse.Namespace) -> tuple[Document, str]:
+def _run_kinematics(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
     if args.endpoint is not None:
         document = kinematics_document(
             params, endpoint_m=_finite_point(args.endpoint, "--endpoint")
@@ -190,7 +263,7 @@ def _run_kinematics(params: RobotParams, args: argparse.Namespace) -> tuple[Docu
     return document, render_kinematics(document)
 
 
-def _run_statics(params: RobotParams, args: argparse.Namespace) -> tuple[Document, str]:
+def _run_statics(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
     endpoint = _finite_point(args.endpoint, "--endpoint")
     if endpoint[2] <= 0.0:
         raise _UserError(
@@ -202,7 +275,7 @@ def _run_statics(params: RobotParams, args: argparse.Namespace) -> tuple[Documen
     return document, render_statics(document)
 
 
-def _run_workspace(params: RobotParams, args: argparse.Namespace) -> tuple[Document, str]:
+def _run_workspace(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
     low, high = args.spine_length_m
     if not (0.0 < low < high) or not math.isfinite(high):
         raise _UserError("--spine-length-m needs 0 < MIN < MAX")
@@ -226,13 +299,115 @@ def _run_workspace(params: RobotParams, args: argparse.Namespace) -> tuple[Docum
     return document, render_workspace(document)
 
 
-_TOPICS = {"kinematics": _run_kinematics, "statics": _run_statics, "workspace": _run_workspace}
+def _checked_lengths(values: Sequence[float], params: RobotParams) -> list[float]:
+    lengths = [float(v) for v in values]
+    geo = params.geometry
+    for length in lengths:
+        if not (geo.spine_length_min_m <= length <= geo.spine_length_max_m):
+            raise _UserError(
+                f"--spine-length-m {length:g}: the spine reaches {geo.spine_length_min_m:.4g} "
+                f"to {geo.spine_length_max_m:.4g} m"
+            )
+    return lengths
+
+
+def _checked_load(load_kg: float) -> float:
+    if not (0.0 <= load_kg <= 10.0) or not math.isfinite(load_kg):
+        raise _UserError(f"--load-kg {load_kg:g}: accepted 0 to 10 kg")
+    return float(load_kg)
+
+
+def _run_modes(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    lengths = _checked_lengths(args.spine_length_m, params)
+    documents = modes_document(params, lengths, load_kg=_checked_load(args.load_kg))
+    if args.plot is not None:
+        from server.plots import plot_mode_shapes
+
+        plot_mode_shapes(documents, args.plot, title=f"{params.name}: closed-loop modes")
+    return documents, render_modes(documents)
+
+
+def _run_loop(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    document = loop_document(params)
+    if args.plot is not None:
+        from server.plots import plot_loops
+
+        plot_loops(params, args.plot)
+    return document, render_loop(document)
+
+
+def _run_step(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    from sim.step_response import step_response
+
+    (length,) = _checked_lengths([args.spine_length_m], params)
+    load = _checked_load(args.load_kg)
+    if not (0.1 <= args.duration_s <= 30.0):
+        raise _UserError("--duration-s: accepted 0.1 to 30 s")
+    changes: dict[str, Any] = {
+        "spine_mode": args.spine,
+        "load_kg": load,
+        "rate_feedback": not args.proportional,
+    }
+    if args.spine_force_n is not None:
+        changes["spine_force_n"] = args.spine_force_n
+    settings = RobotSettings(**changes).validated(params)
+    response = step_response(
+        params,
+        axis=args.axis,
+        spine_length_m=length,
+        settings=settings,
+        duration_s=args.duration_s,
+    )
+    document = step_document(response, load_kg=load, spine=args.spine)
+    if args.plot is not None:
+        from server.plots import plot_step
+
+        plot_step(response, args.plot, title=f"{params.name}: {args.axis} step")
+    return document, render_step(document)
+
+
+def _run_power_saving(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    from sim.power import power_saving
+    from sim.trajectories import chapter7_trajectories
+
+    trajectories = chapter7_trajectories()
+    if args.trajectory:
+        known = {t.name: t for t in trajectories}
+        unknown = [name for name in args.trajectory if name not in known]
+        if unknown:
+            raise _UserError(f"unknown trajectory {unknown[0]!r}: available {', '.join(known)}")
+        trajectories = [known[name] for name in args.trajectory]
+    load = _checked_load(args.load_kg)
+    document = power_saving_document(power_saving(params, trajectories, load_kg=load), load_kg=load)
+    return document, render_power_saving(document)
+
+
+_TOPICS = {
+    "kinematics": _run_kinematics,
+    "statics": _run_statics,
+    "workspace": _run_workspace,
+    "modes": _run_modes,
+    "loop": _run_loop,
+    "step": _run_step,
+    "power-saving": _run_power_saving,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``spar`` with ``argv`` (default: the process arguments); return the exit code."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "bench":
+        from server.bench import run_benchmarks
+
+        if not (0.5 <= args.seconds <= 600.0):
+            print("spar: error: --seconds: accepted 0.5 to 600", file=sys.stderr)
+            return EXIT_USAGE
+        report = run_benchmarks(simulated_s=args.seconds)
+        print(
+            json.dumps(report) if args.json else "\n".join(f"{k}: {v}" for k, v in report.items())
+        )
+        return 0
     try:
         params = load_robot_params(args.config, args.set)
         document, table = _TOPICS[args.topic](params, args)

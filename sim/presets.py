@@ -284,7 +284,10 @@ def thesis() -> RobotParams:
             active_cable_stiffness_n_m=59030.0,
             active_force_gain=_ACTIVE_FORCE_GAIN_A_N,
             active_tachometer_gain_a_s_m=_ACTIVE_TACH_GAIN_A_S_M,
-            min_force_margin_n=lbf(2.0),
+            # Not in the thesis: the minimum-force reference's margin over eq 4.5. The smallest
+            # whole-lbf margin with which the fast 4 × 4 × 2 ft box (2 ft/s) tracks as well with
+            # the minimum-force active spine as with the 25 lbf passive one (sim.power).
+            min_force_margin_n=lbf(5.0),
         ),
         structure=Structure(
             rod_youngs_modulus_pa=200.0e9,  # steel (handbook); ch 5: "The rod is steel"

@@ -59,6 +59,7 @@ SpineMode = Literal["passive", "active"]
 SpineReference = Literal["constant", "minimum"]
 
 PHYSICS_STEP_S = 5e-4
+_DRIVE_NAMES = ("cable1", "cable2", "cable3", "spine")
 CONTROL_PERIOD_S = 2e-3
 
 
@@ -117,6 +118,7 @@ class _State:
     """When set, cable lengths are commanded directly, bypassing the kinematics: the
     prefiltered value, moving toward ``cable_target_m``."""
     cable_target_m: FloatArray | None = None
+    reference_spine_speed_m_s: float = 0.0
 
 
 class SimulatedRobot:
@@ -142,7 +144,9 @@ class SimulatedRobot:
         self._steps_per_control = round(steps)
         self._settings = (settings or RobotSettings()).validated(self.params)
         self._constants = plant_constants(self.params, self._settings.load_kg)
-        self._ties = tie_points(self.params.geometry.base_radius_m)
+        self._ties2d = [
+            (float(t[0]), float(t[1])) for t in tie_points(self.params.geometry.base_radius_m)
+        ]
         home = np.array(
             [
                 0.0,
@@ -233,13 +237,25 @@ class SimulatedRobot:
         if s.cable_setpoint_m is not None and s.cable_target_m is not None:
             s.cable_setpoint_m += alpha * (s.cable_target_m - s.cable_setpoint_m)
             s.cable_command_m = s.cable_setpoint_m.copy()
+            s.reference_spine_speed_m_s = 0.0
         else:
-            s.reference_m += alpha * (s.setpoint_m - s.reference_m)
-            s.cable_command_m = cable_lengths(s.reference_m, self.params.geometry.base_radius_m)
+            ref = s.reference_m
+            length_before = math.sqrt(ref[0] ** 2 + ref[1] ** 2 + ref[2] ** 2)
+            ref += alpha * (s.setpoint_m - ref)
+            x, y, z = ref.tolist()
+            for i, (tx, ty) in enumerate(self._ties2d):  # Appendix 3.1, three square roots
+                s.cable_command_m[i] = math.sqrt((x - tx) ** 2 + (y - ty) ** 2 + z * z)
+            s.reference_spine_speed_m_s = (
+                math.sqrt(x * x + y * y + z * z) - length_before
+            ) / self.control_period_s
         if self._settings.spine_reference == "minimum":
-            case = self._load_case()
-            needed = float(min_spine_force(self.params, s.reference_m, case))
-            force = needed + self.params.spine.min_force_margin_n
+            spine = self.params.spine
+            needed = float(min_spine_force(self.params, s.reference_m, self._load_case()))
+            # While the spine slews, its tachometer subtracts D·Ṡ from the loop (ch 7: "During
+            # slewing the spine tachometer is trying to slow down the spine winch"): feed the
+            # same amount forward, D/G per m/s of the reference's spine speed.
+            slewing = spine.active_tachometer_gain_a_s_m / spine.active_force_gain
+            force = needed + spine.min_force_margin_n + slewing * s.reference_spine_speed_m_s
         else:
             force = self._settings.spine_force_n
         s.spine_force_command_n = min(max(force, 0.0), self.params.spine.active_force_max_n)
@@ -269,71 +285,77 @@ class SimulatedRobot:
         return endpoint_from_joint([q[I_R], q[I_TH1E], q[I_TH2E]])
 
     def sample(self) -> dict[str, Any]:
-        """One telemetry sample (the DESIGN.md fields the robot knows), SI units."""
-        s, p = self._state, self.params
-        out = s.out
-        endpoint = self.endpoint_m
-        error = endpoint - s.reference_m
+        """One telemetry sample (the DESIGN.md fields the robot knows), SI units.
+
+        Built from plain floats: it runs once per console tick, so it stays cheap.
+        """
+        s, m = self._state, self.params.motor
+        out = s.out.tolist()
+        q = s.q.tolist()
+        temps = s.temperature_c.tolist()
+        endpoint = self.endpoint_m.tolist()
+        reference = s.reference_m.tolist()
+        error = [e - r for e, r in zip(endpoint, reference, strict=True)]
         tensions = out[OUT_TENSION : OUT_TENSION + 3]
         currents = out[OUT_CURRENT : OUT_CURRENT + 4]
-        resistance = p.motor.resistance_ohm * (
-            1.0 + p.motor.copper_temp_coefficient_1_c * (s.temperature_c - p.motor.ambient_temp_c)
-        )
-        losses = currents**2 * resistance
-        losses[3] *= 0.5  # two motors in parallel share the spine's current
-        warnings = []
-        faults = []
-        fault_at = p.motor.winding_temp_max_c - p.motor.winding_temp_fault_margin_c
-        continuous = p.motor.continuous_current_a
-        names = ("cable1", "cable2", "cable3", "spine")
-        for k, name in enumerate(names):
-            if s.temperature_c[k] >= fault_at:
+        limited = [f > 0.5 for f in out[OUT_CURRENT_LIMITED : OUT_CURRENT_LIMITED + 4]]
+        saturated = [f > 0.5 for f in out[OUT_VOLTAGE_SATURATED : OUT_VOLTAGE_SATURATED + 4]]
+        hot = [
+            m.resistance_ohm * (1.0 + m.copper_temp_coefficient_1_c * (t - m.ambient_temp_c))
+            for t in temps
+        ]
+        losses = [i * i * r for i, r in zip(currents, hot, strict=True)]
+        losses[3] *= 0.5  # the spine's two motors in parallel: each carries half the current
+        motor_w, spine_w = losses[0] + losses[1] + losses[2], losses[3]
+        warnings: list[str] = []
+        faults: list[str] = []
+        fault_at = m.winding_temp_max_c - m.winding_temp_fault_margin_c
+        continuous = m.continuous_current_a
+        for k, name in enumerate(_DRIVE_NAMES):
+            if temps[k] >= fault_at:
                 faults.append(f"thermal_fault:{name}")
-            rms = math.sqrt(max(s.mean_square_a2[k], 0.0)) / (2.0 if k == 3 else 1.0)
-            if rms > continuous:
+            per_motor = 0.5 if k == 3 else 1.0
+            if math.sqrt(max(float(s.mean_square_a2[k]), 0.0)) * per_motor > continuous:
                 warnings.append(f"thermal_warning:{name}")
-            if out[OUT_CURRENT_LIMITED + k] > 0.5 or out[OUT_VOLTAGE_SATURATED + k] > 0.5:
+            if limited[k] or saturated[k]:
                 warnings.append(f"amplifier_saturation:{name}")
-        slack = [bool(t <= 0.0) for t in tensions]
+        slack = [t <= 0.0 for t in tensions]
         warnings += [f"slack:cable{i + 1}" for i, loose in enumerate(slack) if loose]
+        active = self._settings.spine_mode == "active"
         return {
             "t_s": s.t_s,
             "setpoint_m": s.setpoint_m.tolist(),
-            "reference_m": s.reference_m.tolist(),
-            "endpoint_m": endpoint.tolist(),
-            "endpoint_error_m": float(np.linalg.norm(error)),
-            "endpoint_error_vec_m": error.tolist(),
+            "reference_m": reference,
+            "endpoint_m": endpoint,
+            "endpoint_error_m": math.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2),
+            "endpoint_error_vec_m": error,
             "cable_length_cmd_m": s.cable_command_m.tolist(),
-            "cable_length_m": s.q[:3].tolist(),
-            "cable_speed_m_s": s.v[:3].tolist(),
-            "cable_tension_n": tensions.tolist(),
+            "cable_length_m": q[0:3],
+            "cable_speed_m_s": s.v[0:3].tolist(),
+            "cable_tension_n": tensions,
             "cable_slack": slack,
-            "motor_current_a": currents[:3].tolist(),
-            "motor_voltage_v": out[OUT_VOLTAGE : OUT_VOLTAGE + 3].tolist(),
-            "motor_temp_c": s.temperature_c[:3].tolist(),
-            "spine_motor_current_a": float(currents[3]),
-            "spine_motor_temp_c": float(s.temperature_c[3]),
+            "motor_current_a": currents[0:3],
+            "motor_voltage_v": out[OUT_VOLTAGE : OUT_VOLTAGE + 3],
+            "motor_temp_c": temps[0:3],
+            "spine_motor_current_a": currents[3],
+            "spine_motor_temp_c": temps[3],
             "spine_mode": self._settings.spine_mode,
             "spine_force_cmd_n": (
                 s.spine_force_command_n
-                if self._settings.spine_mode == "active"
-                else float(passive_spine_force(self._constants, s.q[I_R]))
+                if active
+                else float(passive_spine_force(self._constants, q[I_R]))
             ),
-            "spine_force_n": float(out[OUT_SPINE_FORCE]),
-            "spine_length_m": float(s.q[I_R]),
-            "theta1_rad": float(s.q[I_TH1]),
-            "theta2_rad": float(s.q[I_TH2]),
-            "theta1e_rad": float(s.q[I_TH1E]),
-            "theta2e_rad": float(s.q[I_TH2E]),
-            "motor_power_w": float(np.sum(losses[:3])),
-            "spine_power_w": float(2.0 * losses[3]),
-            "power_w": float(np.sum(losses[:3]) + 2.0 * losses[3]),
-            "current_limited": [
-                bool(f > 0.5) for f in out[OUT_CURRENT_LIMITED : OUT_CURRENT_LIMITED + 3]
-            ],
-            "voltage_saturated": [
-                bool(f > 0.5) for f in out[OUT_VOLTAGE_SATURATED : OUT_VOLTAGE_SATURATED + 3]
-            ],
+            "spine_force_n": out[OUT_SPINE_FORCE],
+            "spine_length_m": q[I_R],
+            "theta1_rad": q[I_TH1],
+            "theta2_rad": q[I_TH2],
+            "theta1e_rad": q[I_TH1E],
+            "theta2e_rad": q[I_TH2E],
+            "motor_power_w": motor_w,
+            "spine_power_w": spine_w,
+            "power_w": motor_w + spine_w,
+            "current_limited": limited[0:3],
+            "voltage_saturated": saturated[0:3],
             "warnings": warnings,
             "faults": faults,
         }
