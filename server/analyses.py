@@ -8,7 +8,7 @@ that is unbounded (no spine force keeps a cable taut, no cable limits the load) 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -20,15 +20,16 @@ from sim.kinematics import (
     joint_from_endpoint,
     spine_angles,
 )
-from sim.loop_analysis import analyze_loops
 from sim.modes import parallel_modes
 from sim.params import RobotParams
-from sim.power import PowerRun, PowerSaving
 from sim.statics import LoadCase, solve_statics
 from sim.statics_map import StaticsMap, statics_map
-from sim.step_response import StepResponse
 from sim.units import LBF_N
 from sim.workspace import check_workspace
+
+if TYPE_CHECKING:  # the simulated robot (numba kernels) loads only for the topics that run it
+    from sim.power import PowerRun, PowerSaving
+    from sim.step_response import StepResponse
 
 __all__ = [
     "kinematics_document",
@@ -242,6 +243,8 @@ def render_modes(documents: list[Document]) -> str:
 
 def loop_document(params: RobotParams) -> Document:
     """The chapter 6 loop figures (figs 6.3, 6.5, 6.6)."""
+    from sim.loop_analysis import analyze_loops  # python-control takes ~1 s to import
+
     result = analyze_loops(params)
     return {
         "proportional": {

@@ -36,7 +36,6 @@ from server.analyses import (
 from server.config_file import ConfigError, load_robot_params
 from sim.kinematics import KinematicsError
 from sim.params import ParameterError, RobotParams
-from sim.robot import RobotSettings
 from sim.statics import LoadCase
 from sim.units import foot, inch
 
@@ -337,6 +336,7 @@ def _run_loop(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
 
 
 def _run_step(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    from sim.robot import RobotSettings
     from sim.step_response import step_response
 
     (length,) = _checked_lengths([args.spine_length_m], params)

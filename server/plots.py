@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from sim.loop_analysis import open_loop
 from sim.params import RobotParams
 from sim.statics_map import StaticsMap
-from sim.step_response import StepResponse
 from sim.units import FOOT_M, LBF_N
+
+if TYPE_CHECKING:
+    from sim.step_response import StepResponse
 
 __all__ = ["plot_loops", "plot_mode_shapes", "plot_statics_map", "plot_step"]
 
@@ -83,6 +84,8 @@ def plot_mode_shapes(documents: list[dict[str, Any]], path: Path, *, title: str)
 
 def plot_loops(params: RobotParams, path: Path) -> None:
     """Bode magnitude and phase of the proportional and PD open loops (figs 6.3, 6.5)."""
+    from sim.loop_analysis import open_loop  # python-control takes ~1 s to import
+
     omega = np.logspace(0, 4, 400)
     fig = Figure(figsize=(7.0, 6.0), layout="constrained")
     mag_ax, phase_ax = fig.subplots(2, 1, sharex=True)

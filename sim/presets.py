@@ -124,8 +124,8 @@ def cable_length_max_for_design_workspace(
     return shortest + cable_capacity_m
 
 
-_CALIBRATED_DRIVE_STIFFNESS_N_M: Final = 45802.86  # 261.5 lbf/in
-_CALIBRATED_CYLINDER_EI_N_M2: Final = 542.59
+_CALIBRATED_DRIVE_STIFFNESS_N_M: Final = 46158.4  # 263.6 lbf/in
+_CALIBRATED_CYLINDER_EI_N_M2: Final = 541.97
 _CALIBRATED_CABLE_DAMPING_S: Final = 0.004
 _CALIBRATED_ROD_DAMPING_S: Final = 0.008
 _ACTIVE_FORCE_GAIN_A_N: Final = 0.1834
@@ -285,9 +285,10 @@ def thesis() -> RobotParams:
             active_force_gain=_ACTIVE_FORCE_GAIN_A_N,
             active_tachometer_gain_a_s_m=_ACTIVE_TACH_GAIN_A_S_M,
             # Not in the thesis: the minimum-force reference's margin over eq 4.5. The smallest
-            # whole-lbf margin with which the fast 4 × 4 × 2 ft box (2 ft/s) tracks as well with
-            # the minimum-force active spine as with the 25 lbf passive one (sim.power).
-            min_force_margin_n=lbf(5.0),
+            # whole-lbf margin with which the fast 4 × 4 × 2 ft box (2 ft/s), unloaded and with
+            # the 1 lbm load, tracks within 1.2× the RMS error of the 25 lbf passive spine
+            # (sim.power; 5 lbf suffices unloaded, the load needs 7).
+            min_force_margin_n=lbf(7.0),
         ),
         structure=Structure(
             rod_youngs_modulus_pa=200.0e9,  # steel (handbook); ch 5: "The rod is steel"
