@@ -26,15 +26,13 @@ LOADED = lbm(2.0)  # ch 7 "Step Response": "unloaded or with a 2 lbm load"
 
 @functools.cache
 def _step(
-    length_in: float, load_kg: float = 0.0, axis: str = "x", spine: str = "passive"
+    length_in: float,
+    load_kg: float = 0.0,
+    axis: Literal["x", "z"] = "x",
+    spine: SpineMode = "passive",
 ) -> StepResponse:
-    settings = RobotSettings(load_kg=load_kg, spine_mode=spine)  # type: ignore[arg-type]
-    return step_response(
-        PARAMS,
-        axis=axis,
-        spine_length_m=inch(length_in),
-        settings=settings,  # type: ignore[arg-type]
-    )
+    settings = RobotSettings(load_kg=load_kg, spine_mode=spine)
+    return step_response(PARAMS, axis=axis, spine_length_m=inch(length_in), settings=settings)
 
 
 @pytest.mark.parametrize("length_in", [50.0, 70.0])
