@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from sim import springs
 from sim.kinematics import FloatArray
 from sim.params import RobotParams
 
@@ -39,41 +40,54 @@ __all__ = [
     "cable_position_gain",
     "cable_rate_gain",
     "closed_loop_state_matrix",
+    "cylinder_top_m",
     "linear_model",
     "rod_bending_stiffness",
+    "rod_ei_n_m2",
     "spine_inertia",
 ]
 
 COORDINATES = ("L1", "L2", "L3", "R", "theta1e", "theta2e", "theta1", "theta2")
 """Names of the generalized coordinates, Appendix 9.3's order."""
 
-_MIN_SUPPORT_M = 0.01
-"""Shortest rod length kept between the supports (the piston's own width), m."""
-
 
 def cable_drive_stiffness(params: RobotParams, cable_length_m: npt.ArrayLike) -> FloatArray:
     """Ka of one cable drive at a tie-point-to-endpoint cable length, N/m."""
     s = params.structure
-    free = np.asarray(cable_length_m, dtype=float) + s.cable_lead_m
-    result: FloatArray = 1.0 / (free / s.cable_axial_stiffness_n + 1.0 / s.drive_stiffness_n_m)
+    lengths = np.asarray(cable_length_m, dtype=float)
+    result: FloatArray = np.vectorize(
+        lambda length: springs.cable_drive_stiffness(
+            length, s.cable_lead_m, s.cable_axial_stiffness_n, s.drive_stiffness_n_m
+        )
+    )(lengths)
     return result
 
 
-def _cylinder_top_m(params: RobotParams) -> float:
+def cylinder_top_m(params: RobotParams) -> float:
+    """Distance of the cylinder's top (the rod's gland) above the pivot, m."""
     m = params.masses
     return m.cylinder_length_m - m.cylinder_pivot_offset_m
 
 
+def rod_ei_n_m2(params: RobotParams) -> float:
+    """E·I of the round steel rod, N·m²."""
+    s = params.structure
+    return s.rod_youngs_modulus_pa * math.pi * s.rod_diameter_m**4 / 64.0
+
+
 def rod_bending_stiffness(params: RobotParams, spine_length_m: float) -> float:
     """Kr: moment about the pivot per radian of θe − θ, N·m/rad (see module docstring)."""
-    m, s = params.masses, params.structure
-    a = _cylinder_top_m(params)
-    out = max(spine_length_m - a, 0.0)
-    inside = max(m.rod_length_m - (spine_length_m - m.rod_tip_to_endpoint_m - a), _MIN_SUPPORT_M)
-    rod_ei = s.rod_youngs_modulus_pa * math.pi * s.rod_diameter_m**4 / 64.0
-    rod = out**2 * (out + inside) / (3.0 * rod_ei)
-    cylinder = (a**3 / 3.0 + a**2 * out + a * out**2) / s.cylinder_bending_stiffness_n_m2
-    return spine_length_m**2 / (rod + cylinder)
+    m = params.masses
+    return float(
+        springs.rod_bending_stiffness(
+            spine_length_m,
+            cylinder_top_m(params),
+            m.rod_length_m,
+            m.rod_tip_to_endpoint_m,
+            rod_ei_n_m2(params),
+            params.structure.cylinder_bending_stiffness_n_m2,
+        )
+    )
 
 
 @dataclass(frozen=True, kw_only=True)

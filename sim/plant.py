@@ -34,9 +34,16 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from sim.flexible import cable_position_gain, cable_rate_gain, spine_inertia
+from sim.flexible import (
+    cable_position_gain,
+    cable_rate_gain,
+    cylinder_top_m,
+    rod_ei_n_m2,
+    spine_inertia,
+)
 from sim.kinematics import FloatArray
 from sim.params import RobotParams
+from sim.springs import cable_drive_stiffness, rod_bending_stiffness
 
 __all__ = [
     "N_COORDINATES",
@@ -145,9 +152,9 @@ def plant_constants(params: RobotParams, load_kg: float) -> PlantConstants:
         cable_lead=s.cable_lead_m,
         drive_stiffness=s.drive_stiffness_n_m,
         cable_damping_time=s.cable_damping_time_s,
-        rod_ei=s.rod_youngs_modulus_pa * math.pi * s.rod_diameter_m**4 / 64.0,
+        rod_ei=rod_ei_n_m2(params),
         cylinder_ei=s.cylinder_bending_stiffness_n_m2,
-        cylinder_top=m.cylinder_length_m - m.cylinder_pivot_offset_m,
+        cylinder_top=cylinder_top_m(params),
         rod_length=m.rod_length_m,
         rod_tip_offset=m.rod_tip_to_endpoint_m,
         rod_damping_time=s.rod_damping_time_s,
@@ -186,19 +193,16 @@ def plant_constants(params: RobotParams, load_kg: float) -> PlantConstants:
 
 @njit(cache=True)
 def cable_stiffness(c: PlantConstants, cable_length: float) -> float:
-    """Ka at a tie-point-to-endpoint length (``sim.flexible.cable_drive_stiffness``), N/m."""
-    return 1.0 / ((cable_length + c.cable_lead) / c.cable_ea + 1.0 / c.drive_stiffness)
+    """Ka at a tie-point-to-endpoint length, N/m (``sim.springs``)."""
+    return cable_drive_stiffness(cable_length, c.cable_lead, c.cable_ea, c.drive_stiffness)
 
 
 @njit(cache=True)
 def rod_stiffness(c: PlantConstants, spine_length: float) -> float:
-    """Kr at spine length R (``sim.flexible.rod_bending_stiffness``), N·m/rad."""
-    a = c.cylinder_top
-    out = max(spine_length - a, 0.0)
-    inside = max(c.rod_length - (spine_length - c.rod_tip_offset - a), 0.01)
-    rod = out * out * (out + inside) / (3.0 * c.rod_ei)
-    cylinder = (a * a * a / 3.0 + a * a * out + a * out * out) / c.cylinder_ei
-    return spine_length * spine_length / (rod + cylinder)
+    """Kr at spine length R, N·m/rad (``sim.springs``)."""
+    return rod_bending_stiffness(
+        spine_length, c.cylinder_top, c.rod_length, c.rod_tip_offset, c.rod_ei, c.cylinder_ei
+    )
 
 
 @njit(cache=True)
