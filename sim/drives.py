@@ -9,6 +9,8 @@ electrical time constant is far inside the 2 kHz current loop). Torque is Kt·I 
 reflected to the drum surface through the gears. The winding temperature follows the
 Appendix 5.1 thermal constants: C dT/dt = I²R(T) − (T − Tamb)/Rth with C = τ/Rth.
 
+The rod stops inelastically at the ends of its stroke (the spine length limits).
+
 Friction is Coulomb with stiction (Karnopp): a drum or the rod that is at rest stays at rest
 while the force on it is within the static friction; once moving it feels the lower sliding
 friction; a velocity that would change sign within a step stops at zero instead.
@@ -241,6 +243,11 @@ def advance(
             c.stick_speed,
             stuck[3],
         )
+        # the rod's end stops: fully retracted and fully extended (an inelastic stop)
+        if q[I_R] + dt * v[I_R] > c.spine_length_max and v[I_R] > 0.0:
+            v[I_R] = (c.spine_length_max - q[I_R]) / dt if q[I_R] < c.spine_length_max else 0.0
+        elif q[I_R] + dt * v[I_R] < c.spine_length_min and v[I_R] < 0.0:
+            v[I_R] = (c.spine_length_min - q[I_R]) / dt if q[I_R] > c.spine_length_min else 0.0
         for k in range(I_R + 1, N_COORDINATES):
             if k == I_S and not active_spine:
                 continue

@@ -112,6 +112,7 @@ class PlantConstants(NamedTuple):
     passive_force_change: float
     stroke: float
     spine_length_min: float
+    spine_length_max: float
     active_force_gain: float
     active_tach_gain: float
 
@@ -186,6 +187,7 @@ def plant_constants(params: RobotParams, load_kg: float) -> PlantConstants:
         passive_force_change=sp.passive_force_change,
         stroke=sp.stroke_m,
         spine_length_min=params.geometry.spine_length_min_m,
+        spine_length_max=params.geometry.spine_length_max_m,
         active_force_gain=sp.active_force_gain,
         active_tach_gain=sp.active_tachometer_gain_a_s_m,
     )

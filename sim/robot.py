@@ -33,6 +33,7 @@ from sim.drives import (
 from sim.kinematics import (
     FloatArray,
     cable_lengths,
+    endpoint_from_cable_lengths,
     endpoint_from_joint,
     joint_from_endpoint,
     tie_points,
@@ -158,6 +159,9 @@ class SimulatedRobot:
                 ),
             ]
         )
+        # False when no static equilibrium exists at the start pose with these settings (e.g.
+        # an active spine too weak to hold it): the robot then starts from the rigid guess.
+        self.started_at_rest = True
         self._state = self._equilibrium(np.asarray(endpoint_m if endpoint_m is not None else home))
 
     # ----------------------------------------------------------------------------- settings
@@ -183,9 +187,16 @@ class SimulatedRobot:
         point = np.asarray(endpoint_m, dtype=float)
         if point.shape != (3,) or not np.all(np.isfinite(point)):
             raise ValueError("an endpoint setpoint is three finite numbers (m)")
-        self._state.setpoint_m = point.copy()
-        self._state.cable_setpoint_m = None
-        self._state.cable_target_m = None
+        s = self._state
+        if s.cable_setpoint_m is not None:
+            # leaving cable-length commands: restart the prefilter where the cables are
+            # commanded now, so the command does not jump back to the old endpoint reference
+            s.reference_m = endpoint_from_cable_lengths(
+                s.cable_command_m, self.params.geometry.base_radius_m
+            )
+        s.setpoint_m = point.copy()
+        s.cable_setpoint_m = None
+        s.cable_target_m = None
 
     def set_cable_length_setpoint(self, lengths_m: npt.ArrayLike) -> None:
         """Command the three cable lengths directly (m), through the prefilter."""
@@ -248,17 +259,23 @@ class SimulatedRobot:
             s.reference_spine_speed_m_s = (
                 math.sqrt(x * x + y * y + z * z) - length_before
             ) / self.control_period_s
+        s.spine_force_command_n = self._spine_force_reference(
+            s.reference_m, s.reference_spine_speed_m_s
+        )
+
+    def _spine_force_reference(self, reference_m: FloatArray, spine_speed_m_s: float) -> float:
+        """The active spine's force reference at a reference pose and spine speed, N."""
+        spine = self.params.spine
         if self._settings.spine_reference == "minimum":
-            spine = self.params.spine
-            needed = float(min_spine_force(self.params, s.reference_m, self._load_case()))
+            needed = float(min_spine_force(self.params, reference_m, self._load_case()))
             # While the spine slews, its tachometer subtracts D·Ṡ from the loop (ch 7: "During
             # slewing the spine tachometer is trying to slow down the spine winch"): feed the
             # same amount forward, D/G per m/s of the reference's spine speed.
             slewing = spine.active_tachometer_gain_a_s_m / spine.active_force_gain
-            force = needed + spine.min_force_margin_n + slewing * s.reference_spine_speed_m_s
+            force = needed + spine.min_force_margin_n + slewing * spine_speed_m_s
         else:
             force = self._settings.spine_force_n
-        s.spine_force_command_n = min(max(force, 0.0), self.params.spine.active_force_max_n)
+        return min(max(force, 0.0), spine.active_force_max_n)
 
     def _load_case(self) -> LoadCase:
         g = self._settings.gravity
@@ -364,10 +381,11 @@ class SimulatedRobot:
     def _equilibrium(self, endpoint_m: FloatArray) -> _State:
         """The state at rest at ``endpoint_m``, static equilibrium solved without friction."""
         p, c = self.params, self._constants
-        joint = joint_from_endpoint(endpoint_m)
-        command = cable_lengths(endpoint_m, p.geometry.base_radius_m)
+        point = np.array(endpoint_m, dtype=float)
+        joint = joint_from_endpoint(point)
+        command = cable_lengths(point, p.geometry.base_radius_m)
         active = self._settings.spine_mode == "active"
-        spine_force = self._settings.spine_force_n
+        spine_force = self._spine_force_reference(point, 0.0)
         gravity = self._settings.gravity
         q0 = np.array([*command, joint[0], joint[1], joint[2], joint[1], joint[2], joint[0]])
 
@@ -379,22 +397,40 @@ class SimulatedRobot:
             return _static_force(c, q, command, gravity, active)
 
         solution = root(residual, q0[:8], method="hybr", options={"xtol": 1e-12})
+        self.started_at_rest = bool(solution.success)
         q = q0.copy()
         if solution.success:
             q[:8] = solution.x
         q[I_S] = q[I_R] + (spine_force / c.spine_cable_stiffness if active else 0.0)
-        temperature = np.full(4, p.motor.ambient_temp_c)
-        return _State(
+        state = _State(
             q=q,
             v=np.zeros(N_COORDINATES),
-            temperature_c=temperature,
+            temperature_c=np.full(4, p.motor.ambient_temp_c),
             mean_square_a2=np.zeros(4),
             stuck=np.ones(4),
-            setpoint_m=np.array(endpoint_m, dtype=float),
-            reference_m=np.array(endpoint_m, dtype=float),
+            setpoint_m=point.copy(),
+            reference_m=point.copy(),
             cable_command_m=command,
             spine_force_command_n=spine_force if active else 0.0,
         )
+        # fill the outputs (tensions, currents, ...) for this instant without moving the state
+        advance(
+            c,
+            q.copy(),
+            state.v.copy(),
+            state.temperature_c.copy(),
+            state.mean_square_a2.copy(),
+            state.stuck.copy(),
+            command,
+            state.spine_force_command_n,
+            gravity,
+            active,
+            self._settings.rate_feedback,
+            self.physics_step_s,
+            1,
+            state.out,
+        )
+        return state
 
 
 def _static_force(
