@@ -15,9 +15,8 @@ $(STAMP): pyproject.toml requirements.lock
 
 install: $(STAMP)
 
-run: install  ## the main job (until the console exists): the chapter 4 workspace analysis
-	$(BIN)/spar analyze workspace --plot workspace.png
-	@echo "figure written to workspace.png"
+run: install  ## the main job: the console with the simulated robot (Ctrl-C stops it)
+	$(BIN)/spar serve
 
 lint: install
 	$(BIN)/ruff check .

@@ -210,6 +210,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--trajectory", action="append", default=None, metavar="NAME", help="only these paths"
     )
 
+    serve = commands.add_parser(
+        "serve",
+        parents=[common],
+        help="the console: robot loop, REST, WebSockets (the main job)",
+        description="Run the console with the simulated robot on http://127.0.0.1:8000.",
+    )
+    serve.add_argument("--host", default="127.0.0.1", help="bind address (default loopback)")
+    serve.add_argument("--port", type=int, default=8000, help="TCP port (0: any free port)")
+    serve.add_argument("--token", default=None, help="access token (default: $SPAR_TOKEN or new)")
+    serve.add_argument("--robot", default="sim", help="sim (the simulated robot)")
+    serve.add_argument("--tick-hz", type=float, default=500.0, help="robot loop rate")
+
     bench = commands.add_parser(
         "bench", help="the benchmarks", description="Measure simulation speed (one core)."
     )
@@ -393,6 +405,27 @@ _TOPICS = {
 }
 
 
+def _serve(args: argparse.Namespace) -> int:
+    """``spar serve``: validate, then run uvicorn until interrupted."""
+    import os
+
+    from server.serve import ServeError, serve
+
+    try:
+        params = load_robot_params(args.config, args.set)
+        return serve(
+            params,
+            host=args.host,
+            port=args.port,
+            token=args.token or os.environ.get("SPAR_TOKEN"),
+            robot=args.robot,
+            tick_hz=args.tick_hz,
+        )
+    except (ServeError, ConfigError, ParameterError) as exc:
+        print(f"spar: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``spar`` with ``argv`` (default: the process arguments); return the exit code."""
     parser = build_parser()
@@ -408,6 +441,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             json.dumps(report) if args.json else "\n".join(f"{k}: {v}" for k, v in report.items())
         )
         return 0
+    if args.command == "serve":
+        return _serve(args)
     try:
         params = load_robot_params(args.config, args.set)
         document, table = _TOPICS[args.topic](params, args)

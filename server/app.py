@@ -1,0 +1,430 @@
+"""The console's FastAPI app: factory, lifespan, access checks, REST routes and WebSockets.
+
+The lifespan builds the robot (the simulated robot), the safety gate, the telemetry ring and the
+robot loop, and starts the loop thread; requests only talk to the loop through its command
+methods and read the ring, so none of them can stall it. Routes follow ``../shared/DESIGN.md``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import dataclasses
+import json
+import time
+import uuid
+from collections.abc import AsyncIterator, Awaitable, Callable
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal
+
+from fastapi import FastAPI, Header, HTTPException, Request, Response, WebSocket
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
+from starlette.websockets import WebSocketDisconnect
+
+from server.auth import AccessPolicy
+from server.gate import GateError, MotionLimits, SafetyGate
+from server.loop import CommandError, RobotLoop
+from server.telemetry import TELEMETRY_FIELDS, TelemetryRing, TelemetrySample
+from sim.params import ParameterError, RobotParams
+from sim.robot import SimulatedRobot
+
+__all__ = ["ConsoleConfig", "TeleopMessage", "create_app"]
+
+OPEN_PATHS = frozenset({"/api/health"})
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConsoleConfig:
+    """How the console runs (from ``spar serve``'s options)."""
+
+    params: RobotParams
+    token: str
+    host: str = "127.0.0.1"
+    port: int = 8000
+    tick_hz: float = 500.0
+    robot: str = "sim"
+
+
+# ------------------------------------------------------------------------------ REST models
+Position = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class SetpointRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    position_m: Position = Field(description="Endpoint target, m, base frame")
+    spine_force_n: float | None = Field(default=None, description="Active spine force, N")
+
+
+class ConfigPatch(BaseModel):
+    """Fields of ``GET /api/config`` that may change; all applied together or none."""
+
+    model_config = ConfigDict(extra="forbid")
+    spine_mode: Literal["passive", "active"] | None = None
+    spine_reference: Literal["constant", "minimum"] | None = None
+    spine_force_n: float | None = Field(default=None, ge=0.0)
+    load_kg: float | None = Field(default=None, ge=0.0, le=10.0)
+    gravity: bool | None = None
+    rate_feedback: bool | None = None
+    prefilter_rad_s: float | None = Field(default=None, gt=0.0, le=1000.0)
+    max_speed_m_s: float | None = Field(default=None, gt=0.0, le=2.0)
+    max_accel_m_s2: float | None = Field(default=None, gt=0.0, le=20.0)
+    deadman_s: float | None = Field(default=None, gt=0.0, le=0.5)
+
+
+class LeaseRequest(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    client: str = Field(min_length=1, max_length=64)
+
+
+# ------------------------------------------------------------------------------ teleop protocol
+class SetpointMessage(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["setpoint"]
+    position_m: Position
+    spine_force_n: float | None = None
+
+
+class EStopMessage(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["estop"]
+
+
+class LeaseMessage(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["lease"]
+    action: Literal["acquire", "release"]
+
+
+class HeartbeatMessage(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    type: Literal["heartbeat"]
+
+
+TeleopMessage = Annotated[
+    SetpointMessage | EStopMessage | LeaseMessage | HeartbeatMessage, Field(discriminator="type")
+]
+TELEOP_ADAPTER: TypeAdapter[Any] = TypeAdapter(TeleopMessage)
+
+
+class AckReply(BaseModel):
+    type: Literal["ack"] = "ack"
+    to: str
+    seq: int | None = Field(description="The newest telemetry seq when the message was taken")
+
+
+class ErrorReply(BaseModel):
+    type: Literal["error"] = "error"
+    reason: str
+    detail: str
+    nearest_m: list[float] | None = None
+
+
+class LeaseReply(BaseModel):
+    type: Literal["lease"] = "lease"
+    holder: str | None
+    yours: bool
+
+
+TELEOP_REPLY_ADAPTER: TypeAdapter[Any] = TypeAdapter(
+    Annotated[AckReply | ErrorReply | LeaseReply, Field(discriminator="type")]
+)
+
+
+# ------------------------------------------------------------------------------ the app
+@dataclass
+class _Console:
+    config: ConsoleConfig
+    loop: RobotLoop
+    gate: SafetyGate
+    ring: TelemetryRing
+    policy: AccessPolicy
+
+
+def _console(request: Request | WebSocket) -> _Console:
+    console: _Console = request.app.state.console
+    return console
+
+
+def _refused(error: CommandError) -> HTTPException:
+    detail: dict[str, Any] = {"reason": error.reason, "message": error.detail}
+    if error.nearest_m is not None:
+        detail["nearest_m"] = error.nearest_m
+    return HTTPException(status_code=error.status, detail=detail)
+
+
+def create_app(config: ConsoleConfig) -> FastAPI:
+    """The console app for ``config`` (its robot loop starts with the app's lifespan)."""
+
+    @contextlib.asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        robot = SimulatedRobot(config.params)
+        gate = SafetyGate(config.params, MotionLimits())
+        ring = TelemetryRing(capacity=int(10 * config.tick_hz))
+        loop = RobotLoop(robot, gate, ring, tick_hz=config.tick_hz)
+        policy = AccessPolicy(token=config.token, host=config.host)
+        app.state.console = _Console(config=config, loop=loop, gate=gate, ring=ring, policy=policy)
+        loop.start()
+        try:
+            yield
+        finally:
+            loop.stop()
+
+    app = FastAPI(
+        title="Spar console",
+        version="0.1.0",
+        description="Teleoperation console for the parallel cable-controlled manipulator. "
+        "SI units throughout.",
+        lifespan=lifespan,
+    )
+
+    @app.middleware("http")
+    async def access(
+        request: Request, call_next: Callable[[Request], Awaitable[Response]]
+    ) -> Response:
+        policy = _console(request).policy
+        if not policy.host_allowed(request.headers.get("host")):
+            return JSONResponse({"detail": "this Host is not served here"}, status_code=400)
+        if not policy.origin_allowed(request.headers.get("origin")):
+            return JSONResponse({"detail": "cross-origin requests are refused"}, status_code=403)
+        if request.url.path not in OPEN_PATHS and not policy.token_ok(
+            request.headers, request.query_params, request.cookies
+        ):
+            return JSONResponse(
+                {"detail": "missing or wrong access token (Authorization: Bearer, ?token=)"},
+                status_code=401,
+            )
+        return await call_next(request)
+
+    @app.get("/api/health")
+    def health(request: Request) -> dict[str, Any]:
+        console = _console(request)
+        latest = console.ring.latest()
+        status = "ok"
+        if latest is not None and latest["mode"] == "fault":
+            status = "fault"
+        elif console.gate.estop.engaged:
+            status = "estopped"
+        return {
+            "status": status,
+            "robot": console.config.robot,
+            "connected": console.loop.running,
+            "tick_hz": console.config.tick_hz,
+            "uptime_s": time.monotonic() - console.loop.started_s,
+        }
+
+    @app.get("/api/state", response_model=TelemetrySample)
+    def state(request: Request) -> dict[str, Any]:
+        latest = _console(request).ring.latest()
+        if latest is None:
+            raise HTTPException(status_code=503, detail="the robot loop has not ticked yet")
+        return latest
+
+    @app.get("/api/schema/telemetry")
+    def telemetry_schema() -> dict[str, Any]:
+        return TelemetrySample.model_json_schema()
+
+    @app.get("/api/schema/teleop")
+    def teleop_schema() -> dict[str, Any]:
+        return {
+            "client_to_server": TELEOP_ADAPTER.json_schema(),
+            "server_to_client": TELEOP_REPLY_ADAPTER.json_schema(),
+        }
+
+    @app.get("/api/config")
+    def get_config(request: Request) -> dict[str, Any]:
+        console = _console(request)
+        settings = dataclasses.asdict(console.loop.robot.settings)
+        settings["prefilter_rad_s"] = (
+            settings["prefilter_rad_s"] or console.config.params.control.prefilter_rad_s
+        )
+        return {
+            **settings,
+            **dataclasses.asdict(console.gate.limits),
+            "tick_hz": console.config.tick_hz,
+            "spine_force_max_n": console.config.params.spine.active_force_max_n,
+        }
+
+    @app.patch("/api/config")
+    def patch_config(patch: ConfigPatch, request: Request) -> dict[str, Any]:
+        console = _console(request)
+        changes = patch.model_dump(exclude_none=True)
+        limit_fields = {f.name for f in dataclasses.fields(MotionLimits)}
+        robot_changes = {k: v for k, v in changes.items() if k not in limit_fields}
+        limit_changes = {k: v for k, v in changes.items() if k in limit_fields}
+        try:
+            new_limits = dataclasses.replace(console.gate.limits, **limit_changes)
+            console.loop.configure(**robot_changes)  # validated whole before anything changes
+        except ParameterError as exc:
+            raise HTTPException(status_code=422, detail=str(exc)) from None
+        console.gate.limits = new_limits
+        return get_config(request)
+
+    @app.put("/api/setpoint")
+    def put_setpoint(
+        body: SetpointRequest,
+        request: Request,
+        x_spar_client: Annotated[str | None, Header()] = None,
+    ) -> dict[str, Any]:
+        try:
+            accepted = _console(request).loop.command(
+                body.position_m,
+                source="rest",
+                client=x_spar_client,
+                spine_force_n=body.spine_force_n,
+            )
+        except CommandError as error:
+            raise _refused(error) from None
+        return {"accepted": accepted}
+
+    @app.post("/api/motion/stop", status_code=202)
+    def motion_stop(request: Request) -> dict[str, Any]:
+        _console(request).loop.controlled_stop()
+        return {"stopping": True}
+
+    @app.post("/api/estop")
+    def estop(request: Request) -> dict[str, Any]:
+        _console(request).loop.engage_estop("operator (REST)")
+        return {"estop": True}
+
+    @app.post("/api/estop/reset")
+    def estop_reset(request: Request) -> dict[str, Any]:
+        try:
+            _console(request).loop.reset_estop()
+        except CommandError as error:
+            raise _refused(error) from None
+        return {"estop": False}
+
+    @app.post("/api/lease")
+    def lease_acquire(body: LeaseRequest, request: Request) -> dict[str, Any]:
+        gate = _console(request).gate
+        try:
+            gate.lease.acquire(body.client)
+        except GateError as exc:
+            raise HTTPException(status_code=409, detail=str(exc)) from None
+        return {"holder": gate.lease.holder}
+
+    @app.delete("/api/lease")
+    def lease_release(body: LeaseRequest, request: Request) -> dict[str, Any]:
+        gate = _console(request).gate
+        try:
+            gate.lease.release(body.client)
+        except GateError as exc:
+            raise HTTPException(status_code=409, detail=str(exc)) from None
+        return {"holder": gate.lease.holder}
+
+    @app.websocket("/ws/telemetry")
+    async def ws_telemetry(websocket: WebSocket) -> None:
+        console = _console(websocket)
+        if not await _admit(websocket, console.policy):
+            return
+        await websocket.accept()
+        query = websocket.query_params
+        try:
+            rate = float(query.get("rate_hz", console.config.tick_hz))
+        except ValueError:
+            rate = -1.0
+        if not (0.0 < rate <= console.config.tick_hz):
+            await websocket.close(
+                code=1008, reason=f"rate_hz must be a number in (0, {console.config.tick_hz:g}]"
+            )
+            return
+        fields = [f for f in query.get("fields", "").split(",") if f]
+        unknown = sorted(set(fields) - TELEMETRY_FIELDS)
+        if unknown:
+            await websocket.close(code=1008, reason=f"unknown fields: {', '.join(unknown)}")
+            return
+        keep = set(fields) | {"seq", "t_s"} if fields else None
+        await _stream(websocket, console.ring, 1.0 / rate, keep)
+
+    @app.websocket("/ws/teleop")
+    async def ws_teleop(websocket: WebSocket) -> None:
+        console = _console(websocket)
+        if not await _admit(websocket, console.policy):
+            return
+        await websocket.accept()
+        client = websocket.query_params.get("client") or f"teleop-{uuid.uuid4().hex[:8]}"
+        try:
+            while True:
+                text = await websocket.receive_text()
+                reply = _teleop(console, client, text)
+                await websocket.send_text(reply.model_dump_json())
+        except WebSocketDisconnect:
+            pass
+        finally:
+            with contextlib.suppress(GateError):
+                console.gate.lease.release(client)
+
+    return app
+
+
+async def _admit(websocket: WebSocket, policy: AccessPolicy) -> bool:
+    """Host, Origin and token checks for a WebSocket; refuses the handshake if they fail."""
+    headers = websocket.headers
+    if (
+        not policy.host_allowed(headers.get("host"))
+        or not policy.origin_allowed(headers.get("origin"))
+        or not policy.token_ok(headers, websocket.query_params, websocket.cookies)
+    ):
+        await websocket.close(code=1008, reason="unauthorized")
+        return False
+    return True
+
+
+async def _stream(
+    websocket: WebSocket, ring: TelemetryRing, period_s: float, keep: set[str] | None
+) -> None:
+    """Send the newest sample each period, with how many were skipped since the last one."""
+    latest = ring.latest()
+    last = latest["seq"] - 1 if latest is not None else -1
+    try:
+        while True:
+            newest = ring.latest()
+            if newest is not None and newest["seq"] > last:
+                message = newest if keep is None else {k: newest[k] for k in keep}
+                message = {**message, "missed": newest["seq"] - last - 1}
+                last = newest["seq"]
+                await websocket.send_text(json.dumps(message))
+            await asyncio.sleep(period_s)
+    except (WebSocketDisconnect, RuntimeError):
+        return
+
+
+def _teleop(console: _Console, client: str, text: str) -> BaseModel:
+    """Handle one teleop message; the reply."""
+    try:
+        message = TELEOP_ADAPTER.validate_json(text)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"])
+        return ErrorReply(reason="malformed", detail=f"{where}: {first['msg']}")
+    latest = console.ring.latest()
+    seq = latest["seq"] if latest is not None else None
+    if isinstance(message, SetpointMessage):
+        if console.gate.lease.holder != client:
+            return ErrorReply(reason="lease", detail="take the control lease first")
+        try:
+            console.loop.command(
+                message.position_m,
+                source="teleop",
+                client=client,
+                spine_force_n=message.spine_force_n,
+            )
+        except CommandError as error:
+            return ErrorReply(reason=error.reason, detail=error.detail, nearest_m=error.nearest_m)
+        return AckReply(to="setpoint", seq=seq)
+    if isinstance(message, EStopMessage):
+        console.loop.engage_estop(f"operator (teleop {client})")
+        return AckReply(to="estop", seq=seq)
+    if isinstance(message, LeaseMessage):
+        try:
+            if message.action == "acquire":
+                console.gate.lease.acquire(client)
+            else:
+                console.gate.lease.release(client)
+        except GateError as exc:
+            return ErrorReply(reason="lease", detail=str(exc))
+        holder = console.gate.lease.holder
+        return LeaseReply(holder=holder, yours=holder == client)
+    console.loop.keepalive(client)
+    return AckReply(to="heartbeat", seq=seq)

@@ -1,0 +1,258 @@
+"""The robot loop: one thread, a fixed tick, one telemetry sample per tick.
+
+Each tick the loop takes the newest accepted command (commands arrive from any thread through
+:meth:`RobotLoop.command`, which checks them with the safety gate first and changes nothing if
+the gate refuses), moves the setpoint one tick toward it within the gate's limits, steps the
+robot one control period, and pushes the sample into the ring. It never waits on a client. The
+tick's timing (period, jitter, compute time, overruns) goes into the sample; a streak of
+overruns, a robot fault or a silent teleop operator stops motion.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from server.gate import GateError, SafetyGate, Verdict
+from server.telemetry import TelemetryRing
+from sim.kinematics import FloatArray
+from sim.robot import SimulatedRobot
+
+__all__ = ["CommandError", "RobotLoop"]
+
+Source = Literal["rest", "teleop", "trajectory"]
+OVERRUN_STREAK_ESTOP = 50
+"""Consecutive overrun ticks (0.1 s at 500 Hz) after which the loop latches the e-stop."""
+
+
+class CommandError(Exception):
+    """A command the console refuses; ``status`` is the HTTP code that fits it."""
+
+    def __init__(self, status: int, reason: str, detail: str, nearest_m: list[float] | None = None):
+        super().__init__(detail)
+        self.status, self.reason, self.detail, self.nearest_m = status, reason, detail, nearest_m
+
+
+@dataclass
+class _Command:
+    target_m: FloatArray
+    source: Source
+    client: str | None
+    spine_force_n: float | None = None
+    received_s: float = field(default_factory=time.monotonic)
+
+
+class RobotLoop:
+    """Runs a :class:`SimulatedRobot` at ``tick_hz`` behind a :class:`SafetyGate`."""
+
+    def __init__(
+        self,
+        robot: SimulatedRobot,
+        gate: SafetyGate,
+        ring: TelemetryRing,
+        *,
+        tick_hz: float = 500.0,
+    ) -> None:
+        if abs(1.0 / tick_hz - robot.control_period_s) > 1e-12:
+            robot = _retimed(robot, 1.0 / tick_hz)
+        self.robot, self.gate, self.ring = robot, gate, ring
+        self.tick_hz = tick_hz
+        self.period_s = 1.0 / tick_hz
+        self._lock = threading.Lock()
+        self._thread: threading.Thread | None = None
+        self._running = threading.Event()
+        start = robot.sample()["reference_m"]
+        self._setpoint = np.array(start, dtype=float)
+        self._velocity = np.zeros(3)
+        self._command: _Command | None = None
+        self._overruns = 0
+        self._streak = 0
+        self._last_tick_s: float | None = None
+        self._gate_reason: str | None = None
+        self.started_s = time.monotonic()
+
+    # -------------------------------------------------------------------------- lifecycle
+    def start(self) -> None:
+        if self._thread is not None:
+            return
+        self._running.set()
+        self._thread = threading.Thread(target=self._run, name="spar-robot-loop", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._running.clear()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+            self._thread = None
+
+    @property
+    def running(self) -> bool:
+        return self._thread is not None and self._thread.is_alive()
+
+    # -------------------------------------------------------------------------- commands
+    def command(
+        self,
+        position_m: list[float],
+        *,
+        source: Source,
+        client: str | None,
+        spine_force_n: float | None = None,
+    ) -> dict[str, Any]:
+        """Check and accept a target; raises :class:`CommandError` (nothing changes) if not."""
+        if self.gate.estop.engaged:
+            raise CommandError(409, "estopped", f"e-stop engaged: {self.gate.estop.reason}")
+        if not self.gate.lease.permits(client):
+            raise CommandError(
+                409, "lease", f"the control lease is held by {self.gate.lease.holder!r}"
+            )
+        with self._lock:
+            settings = self.robot.settings
+            if spine_force_n is not None and settings.spine_mode != "active":
+                raise CommandError(
+                    422, "spine_force", "a spine force setpoint needs the active spine"
+                )
+            limit = self.robot.params.spine.active_force_max_n
+            if spine_force_n is not None and not (0.0 <= spine_force_n <= limit):
+                raise CommandError(
+                    422, "spine_force", f"spine_force_n must be within 0 to {limit:.4g} N"
+                )
+            verdict: Verdict = self.gate.check_position(
+                position_m,
+                spine_mode=settings.spine_mode,
+                spine_force_n=spine_force_n
+                if spine_force_n is not None
+                else settings.spine_force_n,
+                load_kg=settings.load_kg,
+                gravity=settings.gravity,
+                from_m=self._setpoint,
+            )
+            if not verdict.accepted:
+                self._gate_reason = verdict.reason
+                raise CommandError(
+                    422, verdict.reason or "refused", verdict.detail or "", verdict.nearest_m
+                )
+            self._command = _Command(
+                target_m=np.asarray(position_m, dtype=float),
+                source=source,
+                client=client,
+                spine_force_n=spine_force_n,
+            )
+            if spine_force_n is not None:
+                self.robot.configure(spine_force_n=spine_force_n)
+            self._gate_reason = None
+        return {"position_m": [float(v) for v in position_m], "spine_force_n": spine_force_n}
+
+    def keepalive(self, client: str) -> None:
+        """A teleop operator's heartbeat: the deadman restarts its count."""
+        with self._lock:
+            if self._command is not None and self._command.client == client:
+                self._command.received_s = time.monotonic()
+
+    def controlled_stop(self) -> None:
+        """Stop where the setpoint can stop: the gate decelerates it to rest."""
+        with self._lock:
+            self._command = self._stop_command()
+
+    def _stop_command(self) -> _Command:
+        """A command to the point the setpoint reaches braking at the acceleration limit."""
+        speed = float(np.linalg.norm(self._velocity))
+        stopping = speed**2 / (2.0 * self.gate.limits.max_accel_m_s2)
+        direction = self._velocity / speed if speed > 0.0 else np.zeros(3)
+        return _Command(target_m=self._setpoint + direction * stopping, source="rest", client=None)
+
+    def engage_estop(self, reason: str) -> None:
+        """Latch the e-stop and hold the endpoint where it is."""
+        self.gate.estop.engage(reason)
+        with self._lock:
+            here = np.asarray(self.robot.endpoint_m, dtype=float)
+            self._command = None
+            self._setpoint, self._velocity = here, np.zeros(3)
+            self.robot.set_endpoint_setpoint(here)
+
+    def reset_estop(self) -> None:
+        try:
+            self.gate.estop.reset()
+        except GateError as exc:
+            raise CommandError(409, "not_estopped", str(exc)) from None
+
+    def configure(self, **changes: Any) -> None:
+        """Apply robot settings atomically (the robot validates them all first)."""
+        with self._lock:
+            self.robot.configure(**changes)
+
+    # -------------------------------------------------------------------------- the loop
+    def _run(self) -> None:
+        next_tick = time.perf_counter()
+        while self._running.is_set():
+            began = time.perf_counter()
+            period = 0.0 if self._last_tick_s is None else began - self._last_tick_s
+            self._last_tick_s = began
+            self._tick(period, began)
+            next_tick += self.period_s
+            delay = next_tick - time.perf_counter()
+            if delay > 0.0:
+                time.sleep(delay)
+            else:
+                next_tick = time.perf_counter()  # do not try to catch up a lost tick
+
+    def _tick(self, period_s: float, began_s: float) -> None:
+        with self._lock:
+            command = self._command
+            mode = "idle"
+            clamped = False
+            if self.gate.estop.engaged:
+                mode = "estopped"
+            elif command is not None:
+                silent = time.monotonic() - command.received_s
+                if command.source == "teleop" and silent > self.gate.limits.deadman_s:
+                    command = self._command = self._stop_command()  # deadman: brake to rest
+                else:
+                    mode = command.source if command.source != "rest" else "idle"
+            if not self.gate.estop.engaged:
+                target = command.target_m if command is not None else self._setpoint
+                self._setpoint, self._velocity, clamped = self.gate.approach(
+                    self._setpoint, self._velocity, target, self.period_s
+                )
+                self.robot.set_endpoint_setpoint(self._setpoint)
+            self.robot.step()
+            sample = self.robot.sample()
+        if sample["faults"] and not self.gate.estop.engaged:
+            self.engage_estop("fault: " + ", ".join(sample["faults"]))
+            mode = "fault"
+        compute = time.perf_counter() - began_s
+        if compute > self.period_s:
+            self._overruns += 1
+            self._streak += 1
+            if self._streak >= OVERRUN_STREAK_ESTOP and not self.gate.estop.engaged:
+                self.engage_estop(f"loop overran {self._streak} ticks in a row")
+        else:
+            self._streak = 0
+        sample.update(
+            mode=mode,
+            setpoint_m=self._setpoint.tolist(),
+            estop=self.gate.estop.engaged,
+            estop_reason=self.gate.estop.reason,
+            lease_holder=self.gate.lease.holder,
+            loop_period_ms=1000.0 * period_s,
+            loop_jitter_ms=1000.0 * abs(period_s - self.period_s) if period_s else 0.0,
+            loop_compute_ms=1000.0 * compute,
+            loop_overruns=self._overruns,
+            gate_clamped=clamped,
+            gate_reason=self._gate_reason,
+        )
+        self.ring.push(sample)
+
+
+def _retimed(robot: SimulatedRobot, control_period_s: float) -> SimulatedRobot:
+    """The same robot with another control period (the tick)."""
+    return SimulatedRobot(
+        robot.params,
+        settings=robot.settings,
+        endpoint_m=robot.endpoint_m,
+        physics_step_s=robot.physics_step_s,
+        control_period_s=control_period_s,
+    )

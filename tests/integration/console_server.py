@@ -1,0 +1,52 @@
+"""A real console (uvicorn on loopback, its own thread) for the integration tests."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import httpx
+import uvicorn
+
+from server.app import ConsoleConfig, create_app
+from sim.presets import thesis
+
+TOKEN = "test-token-0123456789"
+
+
+@dataclass(frozen=True)
+class RunningConsole:
+    base_url: str
+    ws_url: str
+    port: int
+
+    def client(self, *, token: str | None = TOKEN) -> httpx.Client:
+        headers = {"Authorization": f"Bearer {token}"} if token else {}
+        return httpx.Client(base_url=self.base_url, headers=headers, timeout=10.0)
+
+
+@contextmanager
+def running_console(tick_hz: float = 500.0) -> Iterator[RunningConsole]:
+    """Start a console on 127.0.0.1 (any free port) and stop it afterwards."""
+    config = ConsoleConfig(params=thesis(), token=TOKEN, host="127.0.0.1", port=0, tick_hz=tick_hz)
+    server = uvicorn.Server(
+        uvicorn.Config(create_app(config), host="127.0.0.1", port=0, log_level="warning")
+    )
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 30.0
+    while not server.started:
+        if time.monotonic() > deadline or not thread.is_alive():
+            raise RuntimeError("the console did not start")
+        time.sleep(0.02)
+    port = server.servers[0].sockets[0].getsockname()[1]
+    try:
+        yield RunningConsole(
+            base_url=f"http://127.0.0.1:{port}", ws_url=f"ws://127.0.0.1:{port}", port=port
+        )
+    finally:
+        server.should_exit = True
+        thread.join(timeout=10.0)
