@@ -14,9 +14,10 @@ import json
 import time
 import uuid
 from collections.abc import AsyncIterator, Awaitable, Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Annotated, Any, Literal
 
+import numpy as np
 from fastapi import FastAPI, Header, HTTPException, Request, Response, WebSocket
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
@@ -26,8 +27,11 @@ from server.auth import AccessPolicy
 from server.gate import GateError, MotionLimits, SafetyGate
 from server.loop import CommandError, RobotLoop
 from server.telemetry import TELEMETRY_FIELDS, TelemetryRing, TelemetrySample
+from server.trajectory_specs import SpecError, TrajectorySpec, build, parse_csv
+from server.trajectory_validation import TrajectoryReport, validate_trajectory
 from sim.params import ParameterError, RobotParams
 from sim.robot import SimulatedRobot
+from sim.trajectories import Trajectory
 
 __all__ = ["ConsoleConfig", "TeleopMessage", "create_app"]
 
@@ -105,6 +109,9 @@ TeleopMessage = Annotated[
     SetpointMessage | EStopMessage | LeaseMessage | HeartbeatMessage, Field(discriminator="type")
 ]
 TELEOP_ADAPTER: TypeAdapter[Any] = TypeAdapter(TeleopMessage)
+SPEC_ADAPTER: TypeAdapter[Any] = TypeAdapter(TrajectorySpec)
+MAX_UPLOAD_BYTES = 4_000_000
+MAX_TRAJECTORIES = 100
 
 
 class AckReply(BaseModel):
@@ -133,12 +140,32 @@ TELEOP_REPLY_ADAPTER: TypeAdapter[Any] = TypeAdapter(
 
 # ------------------------------------------------------------------------------ the app
 @dataclass
+class _StoredTrajectory:
+    id: str
+    name: str
+    kind: str
+    trajectory: Trajectory
+    spine_force_n: np.ndarray | None
+    report: TrajectoryReport
+
+
+@dataclass
 class _Console:
     config: ConsoleConfig
     loop: RobotLoop
     gate: SafetyGate
     ring: TelemetryRing
     policy: AccessPolicy
+    trajectories: dict[str, _StoredTrajectory] = field(default_factory=dict)
+
+    def validate(self, stored: _StoredTrajectory) -> TrajectoryReport:
+        return validate_trajectory(
+            self.config.params,
+            stored.trajectory,
+            self.loop.robot.settings,
+            self.gate.limits,
+            spine_force_n=stored.spine_force_n,
+        )
 
 
 def _console(request: Request | WebSocket) -> _Console:
@@ -312,6 +339,120 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         except GateError as exc:
             raise HTTPException(status_code=409, detail=str(exc)) from None
         return {"holder": gate.lease.holder}
+
+    def summary(stored: _StoredTrajectory) -> dict[str, Any]:
+        return {
+            "id": stored.id,
+            "name": stored.name,
+            "kind": stored.kind,
+            "duration_s": stored.trajectory.duration_s,
+            "report": stored.report.as_json(),
+        }
+
+    @app.post(
+        "/api/trajectories",
+        status_code=201,
+        openapi_extra={
+            "requestBody": {
+                "content": {
+                    "application/json": {"schema": SPEC_ADAPTER.json_schema()},
+                    "text/csv": {"schema": {"type": "string"}},
+                },
+                "required": True,
+            }
+        },
+    )
+    async def upload_trajectory(request: Request, name: str = "csv") -> dict[str, Any]:
+        """Upload a trajectory (JSON spec or ``t_s,x_m,y_m,z_m[,spine_force_n]`` CSV); it is
+        validated against the robot as configured now, and the report returned."""
+        console = _console(request)
+        body = await request.body()
+        if len(body) > MAX_UPLOAD_BYTES:
+            raise HTTPException(status_code=413, detail="the upload is larger than 4 MB")
+        if len(console.trajectories) >= MAX_TRAJECTORIES:
+            raise HTTPException(status_code=409, detail="100 trajectories stored: delete some")
+        content_type = request.headers.get("content-type", "").split(";")[0].strip()
+        try:
+            if content_type == "text/csv":
+                trajectory, forces = parse_csv(body.decode("utf-8"), name=name)
+                kind, title = "csv", name
+            elif content_type == "application/json":
+                spec = SPEC_ADAPTER.validate_json(body)
+                trajectory, forces = build(spec)
+                kind, title = spec.kind, spec.name
+            else:
+                raise HTTPException(
+                    status_code=415, detail="send application/json (a spec) or text/csv"
+                )
+        except ValidationError as exc:
+            errors = exc.errors(include_url=False, include_input=False, include_context=False)
+            raise HTTPException(status_code=422, detail=errors) from None
+        except (SpecError, UnicodeDecodeError) as exc:
+            raise HTTPException(status_code=422, detail=str(exc)) from None
+        stored = _StoredTrajectory(
+            id=uuid.uuid4().hex[:12],
+            name=title,
+            kind=kind,
+            trajectory=trajectory,
+            spine_force_n=forces,
+            report=TrajectoryReport(
+                feasible=False,
+                peak_tension_n=0,
+                min_tension_n=0,
+                peak_current_a=0,
+                peak_speed_m_s=0,
+            ),
+        )
+        stored.report = await asyncio.to_thread(console.validate, stored)
+        console.trajectories[stored.id] = stored
+        return summary(stored)
+
+    @app.get("/api/trajectories")
+    def list_trajectories(request: Request) -> list[dict[str, Any]]:
+        return [summary(t) for t in _console(request).trajectories.values()]
+
+    def stored_or_404(request: Request, trajectory_id: str) -> _StoredTrajectory:
+        stored = _console(request).trajectories.get(trajectory_id)
+        if stored is None:
+            raise HTTPException(status_code=404, detail=f"no trajectory {trajectory_id!r}")
+        return stored
+
+    @app.get("/api/trajectories/{trajectory_id}")
+    def get_trajectory(trajectory_id: str, request: Request) -> dict[str, Any]:
+        stored = stored_or_404(request, trajectory_id)
+        step = max(1, len(stored.trajectory.times_s) // 500)
+        return {
+            **summary(stored),
+            "t_s": stored.trajectory.times_s[::step].tolist(),
+            "position_m": stored.trajectory.positions_m[::step].tolist(),
+        }
+
+    @app.delete("/api/trajectories/{trajectory_id}", status_code=204)
+    def delete_trajectory(trajectory_id: str, request: Request) -> Response:
+        stored_or_404(request, trajectory_id)
+        del _console(request).trajectories[trajectory_id]
+        return Response(status_code=204)
+
+    @app.post("/api/trajectories/{trajectory_id}/run", status_code=202)
+    async def run_trajectory(trajectory_id: str, request: Request) -> dict[str, Any]:
+        """Run a stored trajectory: re-validated first against the configuration now."""
+        console = _console(request)
+        stored = stored_or_404(request, trajectory_id)
+        stored.report = await asyncio.to_thread(console.validate, stored)
+        if not stored.report.feasible:
+            raise HTTPException(
+                status_code=409,
+                detail={
+                    "reason": "infeasible",
+                    "message": "the trajectory fails validation",
+                    "violations": stored.report.violations,
+                },
+            )
+        try:
+            console.loop.run_trajectory(stored.id, stored.trajectory, stored.spine_force_n)
+        except CommandError as error:
+            raise _refused(error) from None
+        return {"running": stored.id, "duration_s": stored.trajectory.duration_s}
 
     @app.websocket("/ws/telemetry")
     async def ws_telemetry(websocket: WebSocket) -> None:

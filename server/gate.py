@@ -38,7 +38,9 @@ class MotionLimits:
 
     max_speed_m_s: float = 0.61
     """Default 2 ft/s: the thesis' fast box (ch 7)."""
-    max_accel_m_s2: float = 3.0
+    max_accel_m_s2: float = 6.0
+    """Above the 5.3 m/s² the fast 4 × 4 × 2 ft box (ch 7) reaches at its prefiltered corners,
+    well under what the drives' 10 A peak can give the spine (≈ 23 m/s² over Meq)."""
     deadman_s: float = 0.3
     """Teleop silence after which motion stops (the stop completes well within 0.5 s)."""
 

@@ -21,6 +21,7 @@ from server.gate import GateError, SafetyGate, Verdict
 from server.telemetry import TelemetryRing
 from sim.kinematics import FloatArray
 from sim.robot import SimulatedRobot
+from sim.trajectories import Trajectory
 
 __all__ = ["CommandError", "RobotLoop"]
 
@@ -35,6 +36,17 @@ class CommandError(Exception):
     def __init__(self, status: int, reason: str, detail: str, nearest_m: list[float] | None = None):
         super().__init__(detail)
         self.status, self.reason, self.detail, self.nearest_m = status, reason, detail, nearest_m
+
+
+@dataclass
+class _Run:
+    """A trajectory in progress: first the approach to its start, then the path itself."""
+
+    trajectory_id: str
+    trajectory: Trajectory
+    spine_force_n: FloatArray | None
+    following: bool = False
+    started_t_s: float = 0.0
 
 
 @dataclass
@@ -69,6 +81,8 @@ class RobotLoop:
         self._setpoint = np.array(start, dtype=float)
         self._velocity = np.zeros(3)
         self._command: _Command | None = None
+        self._run: _Run | None = None
+        self._progress: float | None = None
         self._overruns = 0
         self._streak = 0
         self._last_tick_s: float | None = None
@@ -80,7 +94,9 @@ class RobotLoop:
         if self._thread is not None:
             return
         self._running.set()
-        self._thread = threading.Thread(target=self._run, name="spar-robot-loop", daemon=True)
+        self._thread = threading.Thread(
+            target=self._serve_ticks, name="spar-robot-loop", daemon=True
+        )
         self._thread.start()
 
     def stop(self) -> None:
@@ -110,6 +126,12 @@ class RobotLoop:
                 409, "lease", f"the control lease is held by {self.gate.lease.holder!r}"
             )
         with self._lock:
+            if self._run is not None:
+                raise CommandError(
+                    409,
+                    "trajectory",
+                    f"trajectory {self._run.trajectory_id} is running; stop it first",
+                )
             settings = self.robot.settings
             if spine_force_n is not None and settings.spine_mode != "active":
                 raise CommandError(
@@ -146,6 +168,23 @@ class RobotLoop:
             self._gate_reason = None
         return {"position_m": [float(v) for v in position_m], "spine_force_n": spine_force_n}
 
+    def run_trajectory(
+        self, trajectory_id: str, trajectory: Trajectory, spine_force_n: FloatArray | None
+    ) -> None:
+        """Start a validated trajectory: approach its start within the limits, then follow it."""
+        if self.gate.estop.engaged:
+            raise CommandError(409, "estopped", f"e-stop engaged: {self.gate.estop.reason}")
+        with self._lock:
+            if self._run is not None:
+                raise CommandError(
+                    409, "trajectory", f"trajectory {self._run.trajectory_id} is running"
+                )
+            self._run = _Run(trajectory_id, trajectory, spine_force_n)
+            self._command = _Command(
+                target_m=trajectory.positions_m[0].copy(), source="trajectory", client=None
+            )
+            self._progress = 0.0
+
     def keepalive(self, client: str) -> None:
         """A teleop operator's heartbeat: the deadman restarts its count."""
         with self._lock:
@@ -153,8 +192,10 @@ class RobotLoop:
                 self._command.received_s = time.monotonic()
 
     def controlled_stop(self) -> None:
-        """Stop where the setpoint can stop: the gate decelerates it to rest."""
+        """Stop where the setpoint can stop (a running trajectory too): the gate brakes it."""
         with self._lock:
+            self._run = None
+            self._progress = None
             self._command = self._stop_command()
 
     def _stop_command(self) -> _Command:
@@ -170,6 +211,8 @@ class RobotLoop:
         with self._lock:
             here = np.asarray(self.robot.endpoint_m, dtype=float)
             self._command = None
+            self._run = None
+            self._progress = None
             self._setpoint, self._velocity = here, np.zeros(3)
             self.robot.set_endpoint_setpoint(here)
 
@@ -185,7 +228,7 @@ class RobotLoop:
             self.robot.configure(**changes)
 
     # -------------------------------------------------------------------------- the loop
-    def _run(self) -> None:
+    def _serve_ticks(self) -> None:
         next_tick = time.perf_counter()
         while self._running.is_set():
             began = time.perf_counter()
@@ -212,12 +255,17 @@ class RobotLoop:
                     command = self._command = self._stop_command()  # deadman: brake to rest
                 else:
                     mode = command.source if command.source != "rest" else "idle"
-            if not self.gate.estop.engaged:
+            if not self.gate.estop.engaged and self._run is not None and self._run.following:
+                self._follow(self._run)
+            elif not self.gate.estop.engaged:
                 target = command.target_m if command is not None else self._setpoint
                 self._setpoint, self._velocity, clamped = self.gate.approach(
                     self._setpoint, self._velocity, target, self.period_s
                 )
                 self.robot.set_endpoint_setpoint(self._setpoint)
+                run = self._run
+                if run is not None and np.array_equal(self._setpoint, target):
+                    run.following, run.started_t_s = True, self.robot.t_s
             self.robot.step()
             sample = self.robot.sample()
         if sample["faults"] and not self.gate.estop.engaged:
@@ -243,8 +291,27 @@ class RobotLoop:
             loop_overruns=self._overruns,
             gate_clamped=clamped,
             gate_reason=self._gate_reason,
+            trajectory_id=None if self._run is None else self._run.trajectory_id,
+            trajectory_progress=self._progress,
         )
         self.ring.push(sample)
+
+    def _follow(self, run: _Run) -> None:
+        """One tick along a running trajectory (validated, so not reshaped by the gate)."""
+        elapsed = self.robot.t_s - run.started_t_s + self.period_s
+        duration = run.trajectory.duration_s
+        point = run.trajectory.position_m(min(elapsed, duration))
+        self._velocity = (point - self._setpoint) / self.period_s
+        self._setpoint = point
+        self.robot.set_endpoint_setpoint(point)
+        if run.spine_force_n is not None and self.robot.settings.spine_mode == "active":
+            force = float(np.interp(elapsed, run.trajectory.times_s, run.spine_force_n))
+            self.robot.configure(spine_force_n=force)
+        self._progress = min(elapsed / duration, 1.0) if duration > 0.0 else 1.0
+        if elapsed >= duration:
+            self._run = None
+            self._velocity = np.zeros(3)
+            self._command = _Command(target_m=point.copy(), source="rest", client=None)
 
 
 def _retimed(robot: SimulatedRobot, control_period_s: float) -> SimulatedRobot:

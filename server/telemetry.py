@@ -65,6 +65,10 @@ class TelemetrySample(BaseModel):
     loop_overruns: int = Field(description="Ticks that took longer than the period, so far")
     gate_clamped: bool = Field(description="The gate limited this tick's setpoint motion")
     gate_reason: str | None = Field(description="Why the last command was refused, if it was")
+    trajectory_id: str | None = Field(description="The trajectory running, if one is")
+    trajectory_progress: float | None = Field(
+        description="Fraction of the running (or just finished) trajectory done, 0–1"
+    )
 
 
 TELEMETRY_FIELDS = frozenset(TelemetrySample.model_fields)
