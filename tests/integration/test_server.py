@@ -272,23 +272,27 @@ def test_teleop_lease_setpoint_and_deadman(console: RunningConsole, api: httpx.C
             "/api/setpoint", json={"position_m": HOME}, headers={"X-Spar-Client": "carol"}
         )
         assert refused.status_code == 409
-        # alice streams a fast move, then goes silent halfway
-        target = [0.4, 0.0, 1.45]
-        alice.send(json.dumps({"type": "setpoint", "position_m": target}))
-        assert json.loads(alice.recv(timeout=5))["type"] == "ack"
-        time.sleep(0.15)
-        silent_from = time.monotonic()
-        stopped_at = None
-        previous = api.get("/api/state").json()["setpoint_m"]
-        while time.monotonic() - silent_from < 1.5:
-            time.sleep(0.05)
-            now = api.get("/api/state").json()["setpoint_m"]
-            if _distance(now, previous) < 1e-9 and stopped_at is None:
-                stopped_at = time.monotonic() - silent_from
-            previous = now
-        assert stopped_at is not None
-        assert stopped_at < 0.5  # the deadman stops motion within 0.5 s of silence
-        assert _distance(previous, target) > 0.05  # it stopped short: the operator went quiet
+        # alice streams a fast move, then goes silent halfway; the telemetry (robot time,
+        # every tick) shows when the setpoint comes to rest
+        samples: list[dict[str, Any]] = []
+        with _ws(console, "/ws/telemetry", "&fields=setpoint_m") as stream:
+            target = [0.4, 0.0, 1.45]
+            alice.send(json.dumps({"type": "setpoint", "position_m": target}))
+            ack = json.loads(alice.recv(timeout=5))
+            assert ack["type"] == "ack"
+            deadline = time.monotonic() + 2.0
+            while time.monotonic() < deadline:
+                samples.append(json.loads(stream.recv(timeout=5)))
+        last_message = next(s for s in samples if s["seq"] >= ack["seq"])
+        moving = [
+            b
+            for a, b in itertools.pairwise(samples)
+            if _distance(a["setpoint_m"], b["setpoint_m"]) > 1e-9
+        ]
+        assert moving, "the setpoint never moved"
+        stopped_after_s = moving[-1]["t_s"] - last_message["t_s"]
+        assert stopped_after_s < 0.5  # the deadman stops motion within 0.5 s of silence
+        assert _distance(samples[-1]["setpoint_m"], target) > 0.05  # it stopped short
         alice.send(json.dumps({"type": "nonsense"}))
         assert json.loads(alice.recv(timeout=5))["reason"] == "malformed"
         alice.send(json.dumps({"type": "estop"}))
