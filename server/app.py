@@ -15,17 +15,19 @@ import time
 import uuid
 from collections.abc import AsyncIterator, Awaitable, Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from fastapi import FastAPI, Header, HTTPException, Request, Response, WebSocket
-from fastapi.responses import JSONResponse
+from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from starlette.websockets import WebSocketDisconnect
 
 from server.auth import AccessPolicy
 from server.gate import GateError, MotionLimits, SafetyGate
 from server.loop import CommandError, RobotLoop
+from server.recording import Recorder, Recording, mcap_to_csv
 from server.telemetry import TELEMETRY_FIELDS, TelemetryRing, TelemetrySample
 from server.trajectory_specs import SpecError, TrajectorySpec, build, parse_csv
 from server.trajectory_validation import TrajectoryReport, validate_trajectory
@@ -48,6 +50,7 @@ class ConsoleConfig:
     port: int = 8000
     tick_hz: float = 500.0
     robot: str = "sim"
+    recordings_dir: Path = Path("recordings")
 
 
 # ------------------------------------------------------------------------------ REST models
@@ -157,6 +160,8 @@ class _Console:
     ring: TelemetryRing
     policy: AccessPolicy
     trajectories: dict[str, _StoredTrajectory] = field(default_factory=dict)
+    recorders: dict[str, Recorder] = field(default_factory=dict)
+    recordings: dict[str, Recording] = field(default_factory=dict)
 
     def validate(self, stored: _StoredTrajectory) -> TrajectoryReport:
         return validate_trajectory(
@@ -195,6 +200,8 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         try:
             yield
         finally:
+            for recorder in list(app.state.console.recorders.values()):
+                recorder.stop()
             loop.stop()
 
     app = FastAPI(
@@ -452,7 +459,78 @@ def create_app(config: ConsoleConfig) -> FastAPI:
             console.loop.run_trajectory(stored.id, stored.trajectory, stored.spine_force_n)
         except CommandError as error:
             raise _refused(error) from None
+        for recorder in console.recorders.values():
+            recorder.attach_json(
+                f"trajectory-{stored.id}.json",
+                {
+                    **summary(stored),
+                    "t_s": stored.trajectory.times_s.tolist(),
+                    "position_m": stored.trajectory.positions_m.tolist(),
+                },
+            )
         return {"running": stored.id, "duration_s": stored.trajectory.duration_s}
+
+    @app.post("/api/recordings", status_code=201)
+    def start_recording(request: Request) -> dict[str, Any]:
+        """Start recording every sample to MCAP; it runs until stopped, whoever started it."""
+        console = _console(request)
+        if len(console.recorders) >= 4:
+            raise HTTPException(status_code=409, detail="4 recordings are running already")
+        settings = dataclasses.asdict(console.loop.robot.settings)
+        recorder = Recorder(
+            console.ring,
+            console.config.params,
+            console.config.recordings_dir,
+            metadata={
+                "spar_version": app.version,
+                "robot": console.config.robot,
+                "params": console.config.params.name,
+                "tick_hz": str(console.config.tick_hz),
+                "settings": json.dumps(settings),
+            },
+        )
+        rid = recorder.recording.id
+        console.recorders[rid] = recorder
+        console.recordings[rid] = recorder.recording
+        return {"id": rid}
+
+    def recording_or_404(request: Request, recording_id: str) -> Recording:
+        recording = _console(request).recordings.get(recording_id)
+        if recording is None:
+            raise HTTPException(status_code=404, detail=f"no recording {recording_id!r}")
+        return recording
+
+    @app.post("/api/recordings/{recording_id}/stop")
+    async def stop_recording(recording_id: str, request: Request) -> dict[str, Any]:
+        console = _console(request)
+        recording = recording_or_404(request, recording_id)
+        recorder = console.recorders.pop(recording_id, None)
+        if recorder is None:
+            raise HTTPException(status_code=409, detail="that recording has stopped already")
+        await asyncio.to_thread(recorder.stop)
+        return recording.as_json()
+
+    @app.get("/api/recordings")
+    def list_recordings(request: Request) -> list[dict[str, Any]]:
+        return [r.as_json() for r in _console(request).recordings.values()]
+
+    @app.get("/api/recordings/{recording_id}/download", response_model=None)
+    async def download_recording(
+        recording_id: str, request: Request, format: Literal["mcap", "csv"] = "mcap"
+    ) -> Response:
+        recording = recording_or_404(request, recording_id)
+        if recording.stopped_unix_s is None:
+            raise HTTPException(status_code=409, detail="stop the recording before downloading it")
+        if format == "mcap":
+            return FileResponse(
+                recording.path, media_type="application/octet-stream", filename=recording.path.name
+            )
+        text = await asyncio.to_thread(mcap_to_csv, recording.path)
+        return PlainTextResponse(
+            text,
+            media_type="text/csv",
+            headers={"Content-Disposition": f'attachment; filename="{recording.path.stem}.csv"'},
+        )
 
     @app.websocket("/ws/telemetry")
     async def ws_telemetry(websocket: WebSocket) -> None:

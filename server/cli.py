@@ -221,6 +221,9 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--token", default=None, help="access token (default: $SPAR_TOKEN or new)")
     serve.add_argument("--robot", default="sim", help="sim (the simulated robot)")
     serve.add_argument("--tick-hz", type=float, default=500.0, help="robot loop rate")
+    serve.add_argument(
+        "--recordings-dir", type=Path, default=Path("recordings"), help="where MCAP files go"
+    )
 
     bench = commands.add_parser(
         "bench", help="the benchmarks", description="Measure simulation speed (one core)."
@@ -420,6 +423,7 @@ def _serve(args: argparse.Namespace) -> int:
             token=args.token or os.environ.get("SPAR_TOKEN"),
             robot=args.robot,
             tick_hz=args.tick_hz,
+            recordings_dir=args.recordings_dir,
         )
     except (ServeError, ConfigError, ParameterError) as exc:
         print(f"spar: error: {exc}", file=sys.stderr)

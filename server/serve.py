@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+from pathlib import Path
 import contextlib
 
 import uvicorn
@@ -26,6 +27,7 @@ def serve(
     token: str | None,
     robot: str,
     tick_hz: float,
+    recordings_dir: Path,
 ) -> int:
     """Run the console until interrupted; print the URL (with the token) once it listens."""
     if robot != "sim":
@@ -43,7 +45,14 @@ def serve(
     if not (0 <= port <= 65535):
         raise ServeError("--port: accepted 0 to 65535")
     access = token or new_token()
-    config = ConsoleConfig(params=params, token=access, host=host, port=port, tick_hz=tick_hz)
+    config = ConsoleConfig(
+        params=params,
+        token=access,
+        host=host,
+        port=port,
+        tick_hz=tick_hz,
+        recordings_dir=recordings_dir,
+    )
     server = uvicorn.Server(
         uvicorn.Config(create_app(config), host=host, port=port, log_level="warning")
     )

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import tempfile
 import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 
 import httpx
 import uvicorn
@@ -29,9 +31,18 @@ class RunningConsole:
 
 
 @contextmanager
-def running_console(tick_hz: float = 500.0) -> Iterator[RunningConsole]:
+def running_console(
+    tick_hz: float = 500.0, recordings_dir: Path | None = None
+) -> Iterator[RunningConsole]:
     """Start a console on 127.0.0.1 (any free port) and stop it afterwards."""
-    config = ConsoleConfig(params=thesis(), token=TOKEN, host="127.0.0.1", port=0, tick_hz=tick_hz)
+    config = ConsoleConfig(
+        params=thesis(),
+        token=TOKEN,
+        host="127.0.0.1",
+        port=0,
+        tick_hz=tick_hz,
+        recordings_dir=recordings_dir or Path(tempfile.mkdtemp(prefix="spar-recordings-")),
+    )
     server = uvicorn.Server(
         uvicorn.Config(create_app(config), host="127.0.0.1", port=0, log_level="warning")
     )
