@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import asyncio
-from pathlib import Path
 import contextlib
+from pathlib import Path
 
 import uvicorn
 
