@@ -225,6 +225,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--recordings-dir", type=Path, default=Path("recordings"), help="where MCAP files go"
     )
 
+    capture = commands.add_parser(
+        "capture",
+        help="record the telemetry WebSocket of a running console to MCAP or CSV",
+        description="Capture telemetry from the console at URL (the one spar serve prints).",
+    )
+    capture.add_argument("url", help="the console's URL with ?token=")
+    capture.add_argument("-o", "--output", type=Path, required=True, metavar="FILE")
+    capture.add_argument("--seconds", type=float, default=10.0, metavar="N")
+
     bench = commands.add_parser(
         "bench", help="the benchmarks", description="Measure simulation speed (one core)."
     )
@@ -447,6 +456,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.command == "serve":
         return _serve(args)
+    if args.command == "capture":
+        from server.capture import CaptureError, capture
+
+        if not (0.0 < args.seconds <= 3600.0):
+            print("spar: error: --seconds: accepted 0 to 3600", file=sys.stderr)
+            return EXIT_USAGE
+        try:
+            result = capture(args.url, args.output, seconds=args.seconds)
+        except CaptureError as exc:
+            print(f"spar: error: {exc}", file=sys.stderr)
+            return EXIT_USAGE
+        print(f"{result['samples']} samples ({result['missed']} missed) → {result['file']}")
+        return 0
     try:
         params = load_robot_params(args.config, args.set)
         document, table = _TOPICS[args.topic](params, args)

@@ -49,7 +49,7 @@ from server.telemetry import TelemetryRing, TelemetrySample
 from sim.kinematics import tie_points
 from sim.params import RobotParams
 
-__all__ = ["Recorder", "Recording", "mcap_to_csv"]
+__all__ = ["Recorder", "Recording", "mcap_to_csv", "samples_to_csv"]
 
 TELEMETRY_TOPIC = "/spar/telemetry"
 SCENE_TOPIC = "/spar/scene"
@@ -230,26 +230,30 @@ class Recorder:
 
 
 def mcap_to_csv(path: Path) -> str:
-    """The telemetry channel of a recording as CSV: one row per sample, vectors in columns
-    ``name_0``, ``name_1``, ...; lists of strings joined with ``;``."""
+    """The telemetry channel of a recording as CSV (see :func:`samples_to_csv`)."""
     from mcap.reader import make_reader
 
-    rows = []
     with path.open("rb") as handle:
-        for _, _, message in make_reader(handle).iter_messages(topics=[TELEMETRY_TOPIC]):
-            rows.append(json.loads(message.data))
+        rows = [
+            json.loads(message.data)
+            for _, _, message in make_reader(handle).iter_messages(topics=[TELEMETRY_TOPIC])
+        ]
+    return samples_to_csv(rows)
+
+
+def samples_to_csv(rows: list[dict[str, Any]]) -> str:
+    """Telemetry samples as CSV: one row per sample, vectors in columns ``name_0``,
+    ``name_1``, ...; lists of strings (warnings, faults) joined with ``;``."""
     header: list[str] = []
     flat_rows = []
     for row in rows:
         flat: dict[str, Any] = {}
         for key, value in row.items():
-            if isinstance(value, list) and value and all(isinstance(v, str) for v in value):
-                flat[key] = ";".join(value)
-            elif isinstance(value, list) and value and not isinstance(value[0], str):
+            if isinstance(value, list) and value and not all(isinstance(v, str) for v in value):
                 for k, item in enumerate(value):
                     flat[f"{key}_{k}"] = item
             elif isinstance(value, list):
-                flat[key] = ""
+                flat[key] = ";".join(value)
             else:
                 flat[key] = value
         for key in flat:

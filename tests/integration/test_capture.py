@@ -1,0 +1,59 @@
+"""``spar capture`` as a real process against a real console."""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+
+from tests.integration.console_server import TOKEN, RunningConsole, running_console
+from tests.integration.test_cli import spar
+
+
+@pytest.fixture(scope="module")
+def console() -> Iterator[RunningConsole]:
+    with running_console() as running:
+        yield running
+
+
+@pytest.mark.parametrize("suffix", [".mcap", ".csv"])
+def test_capture_writes_the_stream(console: RunningConsole, tmp_path: Path, suffix: str) -> None:
+    out = tmp_path / f"cap{suffix}"
+    done = spar("capture", f"{console.base_url}/?token={TOKEN}", "-o", str(out), "--seconds", "1")
+    assert done.returncode == 0, done.stderr
+    if suffix == ".csv":
+        with out.open(encoding="utf-8") as handle:
+            rows = list(csv.DictReader(handle))
+        seqs = [int(r["seq"]) for r in rows]
+        assert "endpoint_m_0" in rows[0]
+    else:
+        with out.open("rb") as handle:
+            reader = make_reader(handle)
+            seqs = [
+                json.loads(m.data)["seq"]
+                for _, _, m in reader.iter_messages(topics=["/spar/telemetry"])
+            ]
+            missed = {m.name: m.metadata for m in reader.iter_metadata()}["spar.capture"]["missed"]
+        assert seqs[-1] - seqs[0] + 1 == len(seqs) + int(missed)  # gaps are the missed count
+    assert len(seqs) > 300  # a second at up to 500 Hz over loopback
+    assert seqs == sorted(seqs)
+
+
+@pytest.mark.parametrize(
+    ("url", "out", "message"),
+    [
+        ("http://127.0.0.1:1/", "x.mcap", "has no ?token="),
+        ("ftp://host/?token=a", "x.mcap", "give the console's URL"),
+        ("http://127.0.0.1:1/?token=a", "x.txt", "must end in .mcap or .csv"),
+        ("http://127.0.0.1:1/?token=a", "x.csv", "cannot reach the console"),
+    ],
+)
+def test_capture_errors(tmp_path: Path, url: str, out: str, message: str) -> None:
+    done = spar("capture", url, "-o", str(tmp_path / out), "--seconds", "1")
+    assert done.returncode == 2
+    assert message in done.stderr
+    assert done.stderr.count("\n") == 1
