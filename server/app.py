@@ -19,15 +19,18 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
+import viser
+import websockets
 from fastapi import FastAPI, Header, HTTPException, Request, Response, WebSocket
-from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, PlainTextResponse
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from starlette.websockets import WebSocketDisconnect
 
-from server.auth import AccessPolicy
+from server.auth import COOKIE, AccessPolicy
 from server.gate import GateError, MotionLimits, SafetyGate
 from server.loop import CommandError, RobotLoop
 from server.recording import Recorder, Recording, mcap_to_csv
+from server.scene import RobotScene
 from server.telemetry import TELEMETRY_FIELDS, TelemetryRing, TelemetrySample
 from server.trajectory_specs import SpecError, TrajectorySpec, build, parse_csv
 from server.trajectory_validation import TrajectoryReport, validate_trajectory
@@ -38,6 +41,7 @@ from sim.trajectories import Trajectory
 __all__ = ["ConsoleConfig", "TeleopMessage", "create_app"]
 
 OPEN_PATHS = frozenset({"/api/health"})
+VISER_CLIENT = Path(viser.__file__).parent / "client" / "build" / "index.html"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -160,6 +164,7 @@ class _Console:
     ring: TelemetryRing
     policy: AccessPolicy
     trajectories: dict[str, _StoredTrajectory] = field(default_factory=dict)
+    scene: RobotScene | None = None
     recorders: dict[str, Recorder] = field(default_factory=dict)
     recordings: dict[str, Recording] = field(default_factory=dict)
 
@@ -195,7 +200,10 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         ring = TelemetryRing(capacity=int(10 * config.tick_hz))
         loop = RobotLoop(robot, gate, ring, tick_hz=config.tick_hz)
         policy = AccessPolicy(token=config.token, host=config.host)
-        app.state.console = _Console(config=config, loop=loop, gate=gate, ring=ring, policy=policy)
+        scene = RobotScene(config.params, ring)
+        app.state.console = _Console(
+            config=config, loop=loop, gate=gate, ring=ring, policy=policy, scene=scene
+        )
         loop.start()
         try:
             yield
@@ -203,6 +211,7 @@ def create_app(config: ConsoleConfig) -> FastAPI:
             for recorder in list(app.state.console.recorders.values()):
                 recorder.stop()
             loop.stop()
+            scene.stop()
 
     app = FastAPI(
         title="Spar console",
@@ -228,7 +237,13 @@ def create_app(config: ConsoleConfig) -> FastAPI:
                 {"detail": "missing or wrong access token (Authorization: Bearer, ?token=)"},
                 status_code=401,
             )
-        return await call_next(request)
+        response = await call_next(request)
+        if "token" in request.query_params and COOKIE not in request.cookies:
+            # a page opened from the printed URL keeps the token for its own later requests
+            response.set_cookie(
+                COOKIE, request.query_params["token"], httponly=True, samesite="strict"
+            )
+        return response
 
     @app.get("/api/health")
     def health(request: Request) -> dict[str, Any]:
@@ -531,6 +546,47 @@ def create_app(config: ConsoleConfig) -> FastAPI:
             media_type="text/csv",
             headers={"Content-Disposition": f'attachment; filename="{recording.path.stem}.csv"'},
         )
+
+    @app.get("/viser/", include_in_schema=False)
+    def viser_client() -> HTMLResponse:
+        """Viser's client page (view-only); it connects back to this same path."""
+        return HTMLResponse(VISER_CLIENT.read_text(encoding="utf-8"))
+
+    @app.websocket("/viser/")
+    async def viser_socket(websocket: WebSocket) -> None:
+        """Relay the Viser client's WebSocket to Viser's loopback port, behind the token."""
+        console = _console(websocket)
+        if console.scene is None or not await _admit(websocket, console.policy):
+            return
+        protocols = websocket.scope.get("subprotocols") or []
+        await websocket.accept(subprotocol=protocols[0] if protocols else None)
+        upstream_url = f"ws://127.0.0.1:{console.scene.port}"
+        async with websockets.connect(
+            upstream_url,
+            subprotocols=protocols or None,
+            max_size=None,
+        ) as upstream:
+
+            async def to_viser() -> None:
+                while True:
+                    message = await websocket.receive()
+                    if message["type"] == "websocket.disconnect":
+                        return
+                    data = message.get("bytes")
+                    await upstream.send(data if data is not None else message.get("text", ""))
+
+            async def to_client() -> None:
+                async for data in upstream:
+                    if isinstance(data, bytes):
+                        await websocket.send_bytes(data)
+                    else:
+                        await websocket.send_text(data)
+
+            tasks = [asyncio.create_task(to_viser()), asyncio.create_task(to_client())]
+            with contextlib.suppress(WebSocketDisconnect, websockets.ConnectionClosed):
+                await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+            for task in tasks:
+                task.cancel()
 
     @app.websocket("/ws/telemetry")
     async def ws_telemetry(websocket: WebSocket) -> None:

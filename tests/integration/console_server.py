@@ -12,6 +12,7 @@ from pathlib import Path
 
 import httpx
 import uvicorn
+from fastapi import FastAPI
 
 from server.app import ConsoleConfig, create_app
 from sim.presets import thesis
@@ -24,6 +25,7 @@ class RunningConsole:
     base_url: str
     ws_url: str
     port: int
+    app: FastAPI
 
     def client(self, *, token: str | None = TOKEN) -> httpx.Client:
         headers = {"Authorization": f"Bearer {token}"} if token else {}
@@ -43,9 +45,8 @@ def running_console(
         tick_hz=tick_hz,
         recordings_dir=recordings_dir or Path(tempfile.mkdtemp(prefix="spar-recordings-")),
     )
-    server = uvicorn.Server(
-        uvicorn.Config(create_app(config), host="127.0.0.1", port=0, log_level="warning")
-    )
+    app = create_app(config)
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
     deadline = time.monotonic() + 30.0
@@ -56,7 +57,7 @@ def running_console(
     port = server.servers[0].sockets[0].getsockname()[1]
     try:
         yield RunningConsole(
-            base_url=f"http://127.0.0.1:{port}", ws_url=f"ws://127.0.0.1:{port}", port=port
+            base_url=f"http://127.0.0.1:{port}", ws_url=f"ws://127.0.0.1:{port}", port=port, app=app
         )
     finally:
         server.should_exit = True
