@@ -58,7 +58,9 @@ class ConsoleConfig:
 
 
 # ------------------------------------------------------------------------------ REST models
-Position = Annotated[list[float], Field(min_length=3, max_length=3)]
+Coordinate = Annotated[float, Field(ge=-100.0, le=100.0, allow_inf_nan=False)]
+"""A base-frame coordinate, m; the robot reaches about 2 m, so ±100 m only keeps it finite."""
+Position = Annotated[list[Coordinate], Field(min_length=3, max_length=3)]
 
 
 class SetpointRequest(BaseModel):

@@ -23,7 +23,9 @@ from sim.trajectories import Trajectory
 __all__ = ["SpecError", "TrajectorySpec", "build", "parse_csv"]
 
 MAX_DURATION_S = 600.0
-Position = Annotated[list[float], Field(min_length=3, max_length=3)]
+Coordinate = Annotated[float, Field(ge=-100.0, le=100.0, allow_inf_nan=False)]
+"""A base-frame coordinate, m; the robot reaches about 2 m, so ±100 m only keeps it finite."""
+Position = Annotated[list[Coordinate], Field(min_length=3, max_length=3)]
 Plane = Literal["xy", "yz", "xz"]
 
 
@@ -162,7 +164,10 @@ def build(
 
 def parse_csv(text: str, *, name: str = "csv") -> tuple[Trajectory, np.ndarray | None]:
     """A trajectory from ``t_s,x_m,y_m,z_m[,spine_force_n]`` rows (linear between them)."""
-    rows = list(csv.reader(io.StringIO(text)))
+    try:
+        rows = list(csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:
+        raise SpecError(f"the CSV cannot be read: {exc}") from None
     if not rows:
         raise SpecError("the CSV is empty")
     header = [h.strip() for h in rows[0]]

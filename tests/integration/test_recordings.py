@@ -132,7 +132,8 @@ def test_a_console_killed_mid_recording_leaves_a_readable_file(tmp_path: Path) -
     ) as child:
         try:
             assert child.stdout is not None
-            assert child.stdout.readline().strip() == "recording"
+            lines = iter(child.stdout.readline, "")
+            assert any(line.strip() == "recording" for line in lines)  # after Viser's banner
             time.sleep(2.6)
         finally:
             child.kill()
