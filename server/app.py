@@ -83,6 +83,7 @@ class ConfigPatch(BaseModel):
     max_speed_m_s: float | None = Field(default=None, gt=0.0, le=2.0)
     max_accel_m_s2: float | None = Field(default=None, gt=0.0, le=20.0)
     deadman_s: float | None = Field(default=None, gt=0.0, le=0.5)
+    telemetry_rate_hz: float | None = Field(default=None, gt=0.0, le=2000.0)
 
 
 class LeaseRequest(BaseModel):
@@ -303,6 +304,11 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         limit_fields = {f.name for f in dataclasses.fields(MotionLimits)}
         robot_changes = {k: v for k, v in changes.items() if k not in limit_fields}
         limit_changes = {k: v for k, v in changes.items() if k in limit_fields}
+        rate = limit_changes.get("telemetry_rate_hz")
+        tick_hz = console.config.tick_hz
+        if rate is not None and rate > tick_hz:
+            message = f"telemetry_rate_hz = {rate:g}: at most the tick rate, {tick_hz:g}"
+            raise HTTPException(status_code=422, detail=message)
         try:
             new_limits = dataclasses.replace(console.gate.limits, **limit_changes)
             console.loop.configure(**robot_changes)  # validated whole before anything changes
@@ -598,7 +604,7 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         await websocket.accept()
         query = websocket.query_params
         try:
-            rate = float(query.get("rate_hz", console.config.tick_hz))
+            rate = float(query.get("rate_hz", console.gate.limits.telemetry_rate_hz))
         except ValueError:
             rate = -1.0
         if not (0.0 < rate <= console.config.tick_hz):

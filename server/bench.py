@@ -7,19 +7,29 @@ control period), after a warm-up that loads the compiled kernel;
 takes them. The same run with numba's JIT disabled measures the interpreted reference path
 (``sim_realtime_factor_interpreted``, telemetry included) in a subprocess, so the three can be
 compared as ratios within one run.
+
+With the console (``spar serve`` in its own process on loopback): ``teleop_latency_ms`` (p50,
+p99) from a teleop WebSocket setpoint sent to the first 100 Hz telemetry sample whose setpoint
+moved toward it, and ``loop_overrun_rate`` and ``loop_jitter_ms_p99`` with 20 telemetry clients
+at 100 Hz each.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
+from websockets.sync.client import connect
 
+from server.auth import new_token
 from sim.robot import SimulatedRobot
 from sim.trajectories import chapter7_trajectories
 
@@ -62,13 +72,105 @@ def _interpreted_factor(simulated_s: float) -> float:
     return float(json.loads(done.stdout))
 
 
-def run_benchmarks(*, simulated_s: float = 20.0) -> dict[str, Any]:
+@contextlib.contextmanager
+def _console_process() -> Iterator[tuple[str, str]]:
+    """``spar serve`` in its own process on a free loopback port: (http base URL, token)."""
+    token = new_token()
+    child = subprocess.Popen(
+        [sys.executable, "-m", "server.cli", "serve", "--port", "0", "--token", token],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        assert child.stdout is not None
+        for line in iter(child.stdout.readline, ""):
+            if line.startswith("Spar console: "):
+                url = line.split(" ", 2)[2].strip()
+                base = url.split("/?")[0]
+                break
+        else:
+            raise RuntimeError("the console did not start")
+        yield base, token
+    finally:
+        child.terminate()
+        child.wait(timeout=10)
+
+
+def _percentiles(values: list[float]) -> dict[str, float]:
+    data = np.asarray(values)
+    return {"p50": float(np.percentile(data, 50)), "p99": float(np.percentile(data, 99))}
+
+
+def teleop_latency_ms(base: str, token: str, *, moves: int = 200) -> dict[str, float]:
+    """WebSocket setpoint sent → first 100 Hz telemetry sample whose setpoint reflects it."""
+    ws_base = base.replace("http://", "ws://")
+    latencies = []
+    with (
+        connect(f"{ws_base}/ws/teleop?token={token}&client=bench") as teleop,
+        connect(f"{ws_base}/ws/telemetry?token={token}&rate_hz=100&fields=setpoint_m") as telemetry,
+    ):
+        teleop.send(json.dumps({"type": "lease", "action": "acquire"}))
+        teleop.recv(timeout=10)
+        for k in range(moves):
+            target = [0.01 * (k % 2), 0.0, 1.5]
+            time.sleep(0.15)  # the previous 1 cm move has come to rest
+            with contextlib.suppress(TimeoutError):
+                while True:  # drop what queued meanwhile: measure from a fresh sample
+                    telemetry.recv(timeout=0)
+            before = json.loads(telemetry.recv(timeout=10))["setpoint_m"]
+            sent = time.perf_counter()
+            teleop.send(json.dumps({"type": "setpoint", "position_m": target}))
+            while True:
+                sample = json.loads(telemetry.recv(timeout=10))
+                moved = np.subtract(sample["setpoint_m"], before)
+                if np.dot(moved, np.subtract(target, before)) > 0.0:
+                    latencies.append(1000.0 * (time.perf_counter() - sent))
+                    break
+            teleop.recv(timeout=10)  # the ack
+    return _percentiles(latencies)
+
+
+def loop_under_load(
+    base: str, token: str, *, clients: int = 20, seconds: float = 10.0
+) -> dict[str, float]:
+    """Overrun rate and p99 jitter of the loop with ``clients`` telemetry readers at 100 Hz."""
+    ws_base = base.replace("http://", "ws://")
+    stop = threading.Event()
+    jitter: list[float] = []
+    seen: list[tuple[int, int]] = []
+
+    def reader(index: int) -> None:
+        with connect(f"{ws_base}/ws/telemetry?token={token}&rate_hz=100") as ws:
+            while not stop.is_set():
+                sample = json.loads(ws.recv(timeout=10))
+                if index == 0:
+                    jitter.append(sample["loop_jitter_ms"])
+                    seen.append((sample["seq"], sample["loop_overruns"]))
+
+    threads = [threading.Thread(target=reader, args=(i,), daemon=True) for i in range(clients)]
+    for thread in threads:
+        thread.start()
+    time.sleep(seconds)
+    stop.set()
+    for thread in threads:
+        thread.join(timeout=10)
+    ticks = seen[-1][0] - seen[0][0]
+    overruns = seen[-1][1] - seen[0][1]
+    return {
+        "loop_overrun_rate": overruns / ticks if ticks else 0.0,
+        "loop_jitter_ms_p99": float(np.percentile(jitter, 99)),
+        "telemetry_clients": float(clients),
+    }
+
+
+def run_benchmarks(*, simulated_s: float = 20.0, console: bool = True) -> dict[str, Any]:
     """The benchmark report (one JSON document)."""
     compiled = realtime_factor(simulated_s, telemetry=False)
     with_telemetry = realtime_factor(simulated_s)
     interpreted = _interpreted_factor(min(simulated_s, 2.0))
     robot = SimulatedRobot()
-    return {
+    report: dict[str, Any] = {
         "sim_realtime_factor": compiled,
         "sim_realtime_factor_with_telemetry": with_telemetry,
         "sim_realtime_factor_interpreted": interpreted,
@@ -78,3 +180,8 @@ def run_benchmarks(*, simulated_s: float = 20.0) -> dict[str, Any]:
         "simulated_s": simulated_s,
         "cpu_count": os.cpu_count(),
     }
+    if console:
+        with _console_process() as (base, token):
+            report["teleop_latency_ms"] = teleop_latency_ms(base, token)
+            report.update(loop_under_load(base, token, seconds=min(simulated_s, 10.0)))
+    return report

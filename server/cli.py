@@ -241,6 +241,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--seconds", type=float, default=20.0, metavar="S", help="simulated seconds per run"
     )
+    bench.add_argument(
+        "--no-console", action="store_true", help="only the simulator, not the console"
+    )
     return parser
 
 
@@ -449,7 +452,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not (0.5 <= args.seconds <= 600.0):
             print("spar: error: --seconds: accepted 0.5 to 600", file=sys.stderr)
             return EXIT_USAGE
-        report = run_benchmarks(simulated_s=args.seconds)
+        report = run_benchmarks(simulated_s=args.seconds, console=not args.no_console)
         print(
             json.dumps(report) if args.json else "\n".join(f"{k}: {v}" for k, v in report.items())
         )

@@ -43,6 +43,8 @@ class MotionLimits:
     well under what the drives' 10 A peak can give the spine (≈ 23 m/s² over Meq)."""
     deadman_s: float = 0.3
     """Teleop silence after which motion stops (the stop completes well within 0.5 s)."""
+    telemetry_rate_hz: float = 50.0
+    """The rate ``/ws/telemetry`` streams at when a client does not ask for one."""
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -226,6 +226,14 @@ def test_config_file_and_set_options(tmp_path: Path) -> None:
             "spar analyze kinematics: error: argument --endpoint",
         ),
         (("analyze", "nonsense"), "spar analyze: error: argument topic: invalid choice"),
+        (
+            ("serve", "--host", "0.0.0.0"),
+            "spar: error: --host 0.0.0.0: binding a non-loopback address needs an explicit --token",
+        ),
+        (
+            ("serve", "--robot", "tcp://h:1"),
+            "spar: error: --robot 'tcp://h:1': this console drives",
+        ),
     ],
 )
 def test_errors_are_one_line_and_exit_2(args: tuple[str, ...], message: str) -> None:

@@ -208,7 +208,7 @@ def _ws(console: RunningConsole, path: str, query: str = "") -> Any:
 
 
 def test_telemetry_stream_has_contiguous_seq_or_counts_the_gap(console: RunningConsole) -> None:
-    with _ws(console, "/ws/telemetry") as ws:
+    with _ws(console, "/ws/telemetry", "&rate_hz=500") as ws:
         messages = [json.loads(ws.recv(timeout=5)) for _ in range(200)]
     for previous, current in itertools.pairwise(messages):
         assert current["seq"] == previous["seq"] + 1 + current["missed"]
@@ -309,3 +309,16 @@ def test_teleop_schema_is_served(api: httpx.Client) -> None:
     for kind in ("setpoint", "estop", "lease", "heartbeat"):
         assert f'"{kind}"' in names
     assert "ack" in json.dumps(schema["server_to_client"])
+
+
+def test_telemetry_default_rate_comes_from_the_config(
+    console: RunningConsole, api: httpx.Client
+) -> None:
+    assert api.get("/api/config").json()["telemetry_rate_hz"] == 50.0
+    assert api.patch("/api/config", json={"telemetry_rate_hz": 10.0}).status_code == 200
+    with _ws(console, "/ws/telemetry") as ws:
+        first = json.loads(ws.recv(timeout=5))
+        second = json.loads(ws.recv(timeout=5))
+    assert second["t_s"] - first["t_s"] == pytest.approx(0.1, abs=0.03)
+    assert api.patch("/api/config", json={"telemetry_rate_hz": 5000.0}).status_code == 422
+    api.patch("/api/config", json={"telemetry_rate_hz": 50.0})

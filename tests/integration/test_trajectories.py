@@ -223,3 +223,21 @@ def test_malformed_uploads_get_422(
 def test_unknown_content_type_is_415(api: httpx.Client) -> None:
     reply = api.post("/api/trajectories", content="x", headers={"content-type": "text/plain"})
     assert reply.status_code == 415
+
+
+def test_a_box_runs_and_tracks_its_edges(api: httpx.Client) -> None:
+    """A smaller box than chapter 7's (to keep the test short) at .3 m/s: it runs and the
+    endpoint stays within 3 cm of the path (ch 7: the fast unloaded box tracked within 1 in)."""
+    size = [0.2, 0.2, 0.1]
+    spec = {"kind": "box", "center_m": CENTER, "size_m": size, "speed_m_s": 0.3}
+    body = _upload(api, spec).json()
+    assert body["report"]["feasible"], body["report"]["violations"]
+    path = np.array(api.get(f"/api/trajectories/{body['id']}").json()["position_m"])
+    assert api.post(f"/api/trajectories/{body['id']}/run").status_code == 202
+    samples = _track(api, body["id"], timeout_s=30.0)
+    following = [s for s in samples if (s["trajectory_progress"] or 0) > 0.05]
+    assert following
+    assert following[-1]["trajectory_progress"] > 0.9
+    for sample in following:
+        gap = np.min(np.linalg.norm(path - np.asarray(sample["endpoint_m"]), axis=1))
+        assert gap < 0.03
