@@ -28,8 +28,8 @@ class CaptureError(ValueError):
     """A capture that cannot run (bad URL, output name, or the console refusing)."""
 
 
-def _urls(url: str) -> tuple[str, str]:
-    """(ws telemetry URL, http schema URL) from a console URL with its token."""
+def _urls(url: str) -> tuple[str, str, str]:
+    """(ws telemetry URL, http schema URL, http health URL) from a console URL with a token."""
     parts = urllib.parse.urlsplit(url)
     if parts.scheme not in ("http", "https", "ws", "wss") or not parts.netloc:
         raise CaptureError(f"{url!r}: give the console's URL, e.g. http://127.0.0.1:8000/?token=…")
@@ -41,22 +41,28 @@ def _urls(url: str) -> tuple[str, str]:
     ws = urllib.parse.urlunsplit(
         ("wss" if secure else "ws", parts.netloc, "/ws/telemetry", ws_query, "")
     )
-    http = urllib.parse.urlunsplit(
-        ("https" if secure else "http", parts.netloc, "/api/schema/telemetry", ws_query, "")
-    )
-    return ws, http
+    scheme = "https" if secure else "http"
+    http = urllib.parse.urlunsplit((scheme, parts.netloc, "/api/schema/telemetry", ws_query, ""))
+    health = urllib.parse.urlunsplit((scheme, parts.netloc, "/api/health", "", ""))
+    return ws, http, health
 
 
-def capture(url: str, output: Path, *, seconds: float) -> dict[str, Any]:
-    """Capture ``seconds`` of telemetry from the console at ``url`` into ``output``."""
+def capture(
+    url: str, output: Path, *, seconds: float, rate_hz: float | None = None
+) -> dict[str, Any]:
+    """Capture ``seconds`` of telemetry from the console at ``url`` into ``output``, at
+    ``rate_hz`` (default: the console's tick rate, every sample)."""
     if output.suffix not in (".mcap", ".csv"):
         raise CaptureError(f"-o {output}: the file must end in .mcap or .csv")
-    ws_url, schema_url = _urls(url)
+    ws_url, schema_url, health_url = _urls(url)
     try:
         with urllib.request.urlopen(schema_url, timeout=10) as reply:
             schema = json.load(reply)
+        with urllib.request.urlopen(health_url, timeout=10) as reply:
+            tick_hz = float(json.load(reply)["tick_hz"])
     except OSError as exc:
         raise CaptureError(f"cannot reach the console at {schema_url}: {exc}") from None
+    ws_url += f"&rate_hz={rate_hz if rate_hz is not None else tick_hz:g}"
     samples: list[dict[str, Any]] = []
     missed = 0
     try:

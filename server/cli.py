@@ -233,6 +233,9 @@ def build_parser() -> argparse.ArgumentParser:
     capture.add_argument("url", help="the console's URL with ?token=")
     capture.add_argument("-o", "--output", type=Path, required=True, metavar="FILE")
     capture.add_argument("--seconds", type=float, default=10.0, metavar="N")
+    capture.add_argument(
+        "--rate-hz", type=float, default=None, metavar="HZ", help="default: every tick"
+    )
 
     bench = commands.add_parser(
         "bench", help="the benchmarks", description="Measure simulation speed (one core)."
@@ -466,7 +469,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print("spar: error: --seconds: accepted 0 to 3600", file=sys.stderr)
             return EXIT_USAGE
         try:
-            result = capture(args.url, args.output, seconds=args.seconds)
+            result = capture(args.url, args.output, seconds=args.seconds, rate_hz=args.rate_hz)
         except CaptureError as exc:
             print(f"spar: error: {exc}", file=sys.stderr)
             return EXIT_USAGE
