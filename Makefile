@@ -6,11 +6,12 @@ STAMP := $(VENV)/.spar-installed
 
 .PHONY: install run test lint typecheck unit lock clean
 
-$(STAMP): pyproject.toml requirements.lock
+$(STAMP): pyproject.toml requirements.lock web/package.json web/package-lock.json
 	$(PYTHON) -c 'import sys; sys.exit("Spar needs Python 3.11 or newer" if sys.version_info < (3, 11) else 0)'
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -c requirements.lock -e '.[dev]'
+	cd web && npm ci --no-audit --no-fund --loglevel=error
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -34,4 +35,4 @@ lock:  ## refresh requirements.lock from pyproject.toml (needs uv: pip install u
 	uv pip compile pyproject.toml --extra dev --universal --python-version 3.11 -o requirements.lock
 
 clean:
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache .hypothesis workspace.png
+	rm -rf $(VENV) web/node_modules .pytest_cache .mypy_cache .ruff_cache .hypothesis workspace.png

@@ -42,6 +42,18 @@ __all__ = ["ConsoleConfig", "TeleopMessage", "create_app"]
 
 OPEN_PATHS = frozenset({"/api/health"})
 VISER_CLIENT = Path(viser.__file__).parent / "client" / "build" / "index.html"
+WEB_DIR = Path(__file__).resolve().parent.parent / "web"
+WEB_FILES = {
+    "index.html": "text/html",
+    "style.css": "text/css",
+    "app.js": "text/javascript",
+    "plots.js": "text/javascript",
+    "workspace.js": "text/javascript",
+}
+VENDOR_FILES = {
+    "uPlot.esm.js": (WEB_DIR / "node_modules/uplot/dist/uPlot.esm.js", "text/javascript"),
+    "uPlot.min.css": (WEB_DIR / "node_modules/uplot/dist/uPlot.min.css", "text/css"),
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -295,6 +307,14 @@ def create_app(config: ConsoleConfig) -> FastAPI:
             **dataclasses.asdict(console.gate.limits),
             "tick_hz": console.config.tick_hz,
             "spine_force_max_n": console.config.params.spine.active_force_max_n,
+            "geometry": dataclasses.asdict(console.config.params.geometry),
+            "current_limit_a": console.config.params.amplifier.continuous_current_a,
+            "motor_continuous_current_a": console.config.params.motor.continuous_current_a,
+            "winding_temp_max_c": console.config.params.motor.winding_temp_max_c,
+            "winding_temp_fault_c": (
+                console.config.params.motor.winding_temp_max_c
+                - console.config.params.motor.winding_temp_fault_margin_c
+            ),
         }
 
     @app.patch("/api/config")
@@ -555,11 +575,41 @@ def create_app(config: ConsoleConfig) -> FastAPI:
             headers={"Content-Disposition": f'attachment; filename="{recording.path.stem}.csv"'},
         )
 
+    @app.get("/", include_in_schema=False)
+    def dashboard() -> FileResponse:
+        """The operator's console page."""
+        return FileResponse(WEB_DIR / "index.html", media_type="text/html")
+
+    @app.get("/favicon.ico", include_in_schema=False)
+    def favicon() -> Response:
+        return Response(status_code=204)
+
+    @app.get("/web/{name}", include_in_schema=False)
+    def web_file(name: str) -> FileResponse:
+        """The dashboard's own files (HTML, CSS, ES modules)."""
+        path = WEB_DIR / name
+        if name not in WEB_FILES or not path.is_file():
+            raise HTTPException(status_code=404, detail=f"no file {name!r}")
+        return FileResponse(path, media_type=WEB_FILES[name])
+
+    @app.get("/vendor/{name}", include_in_schema=False)
+    def vendor_file(name: str) -> FileResponse:
+        """Front-end packages installed from the npm registry into web/node_modules."""
+        if name not in VENDOR_FILES:
+            raise HTTPException(status_code=404, detail=f"no file {name!r}")
+        path, media_type = VENDOR_FILES[name]
+        if not path.is_file():
+            raise HTTPException(
+                status_code=503, detail="front-end packages missing: run npm ci --prefix web"
+            )
+        return FileResponse(path, media_type=media_type)
+
     @app.get("/viser/", include_in_schema=False)
     def viser_client() -> HTMLResponse:
         """Viser's client page (view-only); it connects back to this same path."""
         return HTMLResponse(VISER_CLIENT.read_text(encoding="utf-8"))
 
+    @app.websocket("/viser")
     @app.websocket("/viser/")
     async def viser_socket(websocket: WebSocket) -> None:
         """Relay the Viser client's WebSocket to Viser's loopback port, behind the token."""

@@ -76,6 +76,7 @@ class RobotScene:
         self.params, self.ring = params, ring
         self.server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
         self.port = self.server.get_port()
+        self.server.gui.configure_theme(dark_mode=True, show_logo=False, show_share_button=False)
         scene = self.server.scene
         scene.set_up_direction("+z")
         rb = params.geometry.base_radius_m
