@@ -359,6 +359,24 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         _console(request).loop.controlled_stop()
         return {"stopping": True}
 
+    @app.post("/api/motion/pause", status_code=202)
+    def motion_pause(request: Request) -> dict[str, Any]:
+        """Pause the running trajectory: it brakes to rest on its path."""
+        try:
+            _console(request).loop.pause_trajectory()
+        except CommandError as error:
+            raise _refused(error) from None
+        return {"paused": True}
+
+    @app.post("/api/motion/resume", status_code=202)
+    def motion_resume(request: Request) -> dict[str, Any]:
+        """Resume a paused trajectory from where it stopped."""
+        try:
+            _console(request).loop.resume_trajectory()
+        except CommandError as error:
+            raise _refused(error) from None
+        return {"paused": False}
+
     @app.post("/api/estop")
     def estop(request: Request) -> dict[str, Any]:
         _console(request).loop.engage_estop("operator (REST)")

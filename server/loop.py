@@ -47,6 +47,10 @@ class _Run:
     spine_force_n: FloatArray | None
     following: bool = False
     started_t_s: float = 0.0
+    paused_at_t_s: float | None = None
+    """Robot time the run was paused at (None: running)."""
+    resume_from_s: float = 0.0
+    """Where along the path following starts (after a pause), s."""
 
 
 @dataclass
@@ -185,6 +189,37 @@ class RobotLoop:
             )
             self._progress = 0.0
 
+    def pause_trajectory(self) -> None:
+        """Brake the running trajectory to rest where it is; :meth:`resume_trajectory` goes on."""
+        with self._lock:
+            run = self._trajectory_required()
+            if run.paused_at_t_s is None:
+                run.paused_at_t_s = self.robot.t_s
+                self._command = self._stop_command()
+                self._command.source = "trajectory"
+
+    def resume_trajectory(self) -> None:
+        """Go back to where the path was paused (within the limits), then follow on from there."""
+        if self.gate.estop.engaged:
+            raise CommandError(409, "estopped", f"e-stop engaged: {self.gate.estop.reason}")
+        with self._lock:
+            run = self._trajectory_required()
+            if run.paused_at_t_s is None:
+                raise CommandError(409, "not_paused", "the trajectory is not paused")
+            elapsed = run.paused_at_t_s - run.started_t_s if run.following else 0.0
+            resume_point = run.trajectory.position_m(elapsed)
+            run.paused_at_t_s = None
+            run.following = False
+            run.resume_from_s = elapsed
+            self._command = _Command(
+                target_m=np.asarray(resume_point, dtype=float), source="trajectory", client=None
+            )
+
+    def _trajectory_required(self) -> _Run:
+        if self._run is None:
+            raise CommandError(409, "no_trajectory", "no trajectory is running")
+        return self._run
+
     def keepalive(self, client: str) -> None:
         """A teleop operator's heartbeat: the deadman restarts its count."""
         with self._lock:
@@ -255,17 +290,27 @@ class RobotLoop:
                     command = self._command = self._stop_command()  # deadman: brake to rest
                 else:
                     mode = command.source if command.source != "rest" else "idle"
-            if not self.gate.estop.engaged and self._run is not None and self._run.following:
-                self._follow(self._run)
+            run = self._run
+            if (
+                not self.gate.estop.engaged
+                and run is not None
+                and run.following
+                and run.paused_at_t_s is None
+            ):
+                self._follow(run)
             elif not self.gate.estop.engaged:
                 target = command.target_m if command is not None else self._setpoint
                 self._setpoint, self._velocity, clamped = self.gate.approach(
                     self._setpoint, self._velocity, target, self.period_s
                 )
                 self.robot.set_endpoint_setpoint(self._setpoint)
-                run = self._run
-                if run is not None and np.array_equal(self._setpoint, target):
-                    run.following, run.started_t_s = True, self.robot.t_s
+                if (
+                    run is not None
+                    and run.paused_at_t_s is None
+                    and np.array_equal(self._setpoint, target)
+                ):
+                    run.following = True
+                    run.started_t_s = self.robot.t_s - run.resume_from_s
             self.robot.step()
             sample = self.robot.sample()
         if sample["faults"] and not self.gate.estop.engaged:
@@ -293,6 +338,7 @@ class RobotLoop:
             gate_reason=self._gate_reason,
             trajectory_id=None if self._run is None else self._run.trajectory_id,
             trajectory_progress=self._progress,
+            trajectory_paused=self._run is not None and self._run.paused_at_t_s is not None,
         )
         self.ring.push(sample)
 

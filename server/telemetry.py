@@ -69,6 +69,7 @@ class TelemetrySample(BaseModel):
     trajectory_progress: float | None = Field(
         description="Fraction of the running (or just finished) trajectory done, 0–1"
     )
+    trajectory_paused: bool = Field(description="The running trajectory is paused")
 
 
 TELEMETRY_FIELDS = frozenset(TelemetrySample.model_fields)

@@ -47,7 +47,8 @@ function makePlots(config) {
   });
   plots.current = new StreamPlot($("plot-current"), {
     title: "Motor current", unit: "A", series: ["I1", "I2", "I3"],
-    markers: [{ label: "limit", value: limitA }, { label: "-limit", value: -limitA }],
+    markers: [{ label: "amp limit", value: limitA },
+              { label: "motor continuous", value: config.motor_continuous_current_a }],
   });
   plots.temp = new StreamPlot($("plot-temp"), {
     title: "Winding temperature", unit: "°C", series: ["T1", "T2", "T3"],
@@ -93,7 +94,9 @@ function updateAlarms(s, linkUp) {
     const [kind, where] = w.split(":");
     active.set(w, { text: `${ALARM_TEXT[kind] || kind} (${where})`, bad: kind.endsWith("fault") });
   }
-  if (s.gate_clamped) active.set("clamp", { text: "workspace clamp: setpoint limited", bad: false });
+  if (state.clampedAt && performance.now() - state.clampedAt < 3000) {
+    active.set("clamp", { text: "workspace clamp: the command was held at the workspace edge", bad: false });
+  }
   if (s.gate_reason) active.set("refused", { text: `infeasible command: ${s.gate_reason}`, bad: false });
   // overruns are a count since start: alarm while it has grown within the last five seconds
   if (state.overruns === undefined || s.loop_overruns > state.overruns) {
@@ -133,6 +136,9 @@ function showSample(s) {
   $("lease").textContent = mine ? "you" : s.lease_holder ? `held by ${s.lease_holder}` : "free";
   $("take-lease").textContent = mine ? "Release control" : "Take control";
   $("progress").value = s.trajectory_progress ?? 0;
+  $("pause").disabled = !s.trajectory_id;
+  $("pause").textContent = s.trajectory_paused ? "Resume" : "Pause";
+  $("pause").setAttribute("aria-pressed", String(Boolean(s.trajectory_paused)));
   if (!state.target) syncSliders(s.setpoint_m);
 }
 
@@ -208,6 +214,7 @@ function moveAxis(axis, value) {
   const base = state.target ?? [...state.sample.setpoint_m];
   const point = [...base];
   point[axis] = clamp(value, axisBounds(state.config.geometry, point, axis));
+  if (Math.abs(point[axis] - value) > 1e-9) state.clampedAt = performance.now();
   state.target = point;
   syncSliders(point);
   sendSetpoint();
@@ -318,6 +325,11 @@ function wireTrajectories() {
     if (!reply.ok) showReport(reply);
   });
   $("stop").addEventListener("click", () => api("POST", "/api/motion/stop"));
+  $("pause").addEventListener("click", async () => {
+    const paused = state.sample?.trajectory_paused;
+    const reply = await api("POST", paused ? "/api/motion/resume" : "/api/motion/pause");
+    if (!reply.ok) showReport(reply);
+  });
 }
 
 // ------------------------------------------------------------------ recordings and settings

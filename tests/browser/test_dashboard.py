@@ -219,3 +219,20 @@ def test_screenshot_and_layout(
     ARTIFACTS.mkdir(exist_ok=True)
     page.screenshot(path=str(ARTIFACTS / f"dashboard-{width}x{height}.png"), full_page=True)
     context.close()
+
+
+def test_pause_and_resume_from_the_panel(dashboard: Watched, console: RunningConsole) -> None:
+    page = dashboard.page
+    page.select_option("#shape", "circle")
+    page.fill("#radius", "0.1")
+    page.fill("#frequency", "0.25")
+    page.click("#validate")
+    page.wait_for_selector("#report .ok")
+    page.click("#run")
+    page.wait_for_function("document.getElementById('progress').value > 0.2", timeout=10000)
+    page.click("#pause")
+    page.wait_for_function("document.getElementById('pause').textContent === 'Resume'")
+    assert _state(console)["trajectory_paused"] is True
+    page.click("#pause")
+    page.wait_for_function("document.getElementById('pause').textContent === 'Pause'")
+    page.wait_for_function("document.getElementById('progress').value > 0.9", timeout=15000)

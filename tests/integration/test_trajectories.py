@@ -241,3 +241,34 @@ def test_a_box_runs_and_tracks_its_edges(api: httpx.Client) -> None:
     for sample in following:
         gap = np.min(np.linalg.norm(path - np.asarray(sample["endpoint_m"]), axis=1))
         assert gap < 0.03
+
+
+def test_pause_holds_the_path_and_resume_goes_on(api: httpx.Client) -> None:
+    spec = {
+        "kind": "circle",
+        "center_m": CENTER,
+        "radius_m": 0.1,
+        "frequency_hz": 0.25,
+        "revolutions": 1,
+        "plane": "yz",
+    }
+    body = _upload(api, spec).json()
+    assert api.post("/api/motion/pause").status_code == 409  # nothing runs yet
+    api.post(f"/api/trajectories/{body['id']}/run")
+    _wait = time.monotonic() + 10.0
+    while (api.get("/api/state").json()["trajectory_progress"] or 0) < 0.3:
+        assert time.monotonic() < _wait
+        time.sleep(0.05)
+    assert api.post("/api/motion/pause").status_code == 202
+    time.sleep(0.6)
+    paused = api.get("/api/state").json()
+    assert paused["trajectory_paused"] is True
+    time.sleep(0.5)
+    still = api.get("/api/state").json()
+    assert still["setpoint_m"] == pytest.approx(paused["setpoint_m"], abs=1e-9)  # at rest
+    assert still["trajectory_progress"] == pytest.approx(paused["trajectory_progress"])
+    assert api.post("/api/motion/resume").status_code == 202
+    assert api.post("/api/motion/resume").status_code == 409  # not paused any more
+    samples = _track(api, body["id"], timeout_s=15.0)
+    assert samples[-1]["trajectory_progress"] > 0.9
+    assert max(s["trajectory_progress"] for s in samples) > paused["trajectory_progress"]
