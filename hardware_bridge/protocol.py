@@ -141,6 +141,8 @@ class DecodeStats:
     bad_length: int = 0
     oversize: int = 0
     wrong_version: int = 0
+    foreign_version: int | None = None
+    """The version byte of the last well-formed frame of another protocol version."""
 
     @property
     def dropped(self) -> int:
@@ -199,6 +201,7 @@ class FrameDecoder:
         version, kind, sequence = _HEADER.unpack(body[: _HEADER.size])
         if version != PROTOCOL_VERSION:
             self.stats.wrong_version += 1
+            self.stats.foreign_version = version
             return None
         try:
             message = MessageType(kind)

@@ -225,6 +225,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--recordings-dir", type=Path, default=Path("recordings"), help="where MCAP files go"
     )
 
+    emulate = commands.add_parser(
+        "emulate",
+        parents=[common],
+        help="a robot controller that speaks the wire protocol, running the simulated robot",
+        description="Serve the wire protocol (docs/protocol.md) with the simulated robot.",
+    )
+    emulate.add_argument("--listen", default="tcp://127.0.0.1:7001", metavar="tcp://HOST:PORT")
+
     capture = commands.add_parser(
         "capture",
         help="record the telemetry WebSocket of a running console to MCAP or CSV",
@@ -445,6 +453,32 @@ def _serve(args: argparse.Namespace) -> int:
         return EXIT_USAGE
 
 
+def _emulate(args: argparse.Namespace) -> int:
+    """``spar emulate``: run the controller emulator until interrupted."""
+    import contextlib
+    import time
+    import urllib.parse
+
+    from hardware_bridge.emulator import Emulator
+
+    where = urllib.parse.urlsplit(args.listen)
+    if where.scheme != "tcp" or where.hostname is None or where.port is None:
+        print(f"spar: error: --listen {args.listen!r}: expected tcp://HOST:PORT", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        params = load_robot_params(args.config, args.set)
+        emulator = Emulator(host=where.hostname, port=where.port, params=params).start()
+    except (ConfigError, ParameterError, OSError) as exc:
+        print(f"spar: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    print(f"Spar controller emulator: tcp://{where.hostname}:{emulator.port}", flush=True)
+    with contextlib.suppress(KeyboardInterrupt):
+        while True:
+            time.sleep(1.0)
+    emulator.stop()
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``spar`` with ``argv`` (default: the process arguments); return the exit code."""
     parser = build_parser()
@@ -462,6 +496,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.command == "serve":
         return _serve(args)
+    if args.command == "emulate":
+        return _emulate(args)
     if args.command == "capture":
         from server.capture import CaptureError, capture
 

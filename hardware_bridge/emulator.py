@@ -1,0 +1,151 @@
+"""A robot controller that speaks the protocol and runs the simulated robot behind it.
+
+It plays the thesis' analog servos: REFERENCE frames carry cable lengths and a spine force, and
+the cable and spine loops run inside it (the simulated robot's, with its prefilter opened up —
+the console prefilters). Every tick it sends FEEDBACK. Its watchdog holds position when no
+reference has come for ``watchdog_s`` (100 ms) and says so in the fault bits; ESTOP is held and
+acknowledged. One console at a time.
+"""
+
+from __future__ import annotations
+
+import socket
+import threading
+import time
+from dataclasses import dataclass
+
+from hardware_bridge.link import Link, LinkError
+from hardware_bridge.protocol import PROTOCOL_VERSION, MessageType
+from sim.params import RobotParams
+from sim.presets import thesis
+from sim.robot import RobotSettings, SimulatedRobot
+
+__all__ = ["FAULT_ESTOP", "FAULT_THERMAL", "FAULT_WATCHDOG", "Emulator"]
+
+FAULT_WATCHDOG = 1 << 0
+"""No reference within the watchdog time: holding position."""
+FAULT_ESTOP = 1 << 1
+FAULT_THERMAL = 1 << 2
+
+
+@dataclass
+class _Session:
+    link: Link
+    last_reference_s: float
+    estop: bool = False
+    hold: list[float] | None = None
+    """Cable lengths latched when the watchdog or the e-stop stopped motion."""
+
+
+class Emulator:
+    """Listens on ``host:port``; serves one console at a time until :meth:`stop`."""
+
+    def __init__(
+        self,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 7001,
+        params: RobotParams | None = None,
+        tick_hz: float = 500.0,
+        watchdog_s: float = 0.1,
+    ) -> None:
+        self.params = params or thesis()
+        self.tick_hz, self.watchdog_s = tick_hz, watchdog_s
+        self.robot = SimulatedRobot(
+            self.params,
+            settings=RobotSettings(prefilter_rad_s=1000.0),
+            control_period_s=1.0 / tick_hz,
+        )
+        self._server = socket.create_server((host, port))
+        self.port = self._server.getsockname()[1]
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._serve, name="spar-emulator", daemon=True)
+        self.sessions = 0
+
+    def start(self) -> Emulator:
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._server.close()
+        self._thread.join(timeout=5.0)
+
+    def _serve(self) -> None:
+        self._server.settimeout(0.2)
+        while not self._stop.is_set():
+            try:
+                conn, _ = self._server.accept()
+            except (TimeoutError, OSError):
+                continue
+            conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            self.sessions += 1
+            self._run_session(Link(conn))
+
+    def _run_session(self, link: Link) -> None:
+        try:
+            hello = link.wait_for(MessageType.HELLO, 2.0)
+        except LinkError:
+            link.close()
+            return
+        if int(hello.values()[0]) != PROTOCOL_VERSION:
+            link.close()
+            return
+        link.send(
+            MessageType.HELLO,
+            PROTOCOL_VERSION,
+            int(self.tick_hz),
+            int(self.tick_hz),
+            int(1000 * self.watchdog_s),
+        )
+        session = _Session(link=link, last_reference_s=time.monotonic())
+        period = 1.0 / self.tick_hz
+        next_tick = time.perf_counter()
+        last_seen = 0.0
+        started = time.monotonic()
+        while not self._stop.is_set() and not link.closed.is_set():
+            now = time.monotonic()
+            if link.received_at.get(MessageType.ESTOP, 0.0) > last_seen:
+                session.estop = True
+                link.send(MessageType.ESTOP_ACK)
+            reference_at = link.received_at.get(MessageType.REFERENCE, 0.0)
+            if reference_at > last_seen and not session.estop:
+                l1, l2, l3, force = link.latest[MessageType.REFERENCE].values()
+                self.robot.set_cable_length_setpoint([l1, l2, l3])
+                if self.robot.settings.spine_mode == "active":
+                    self.robot.configure(spine_force_n=float(force))
+                session.last_reference_s = reference_at
+            last_seen = now
+            watchdog = now - session.last_reference_s > self.watchdog_s
+            if watchdog or session.estop:
+                if session.hold is None:  # latch where the cables are, once, and hold there
+                    session.hold = self.robot.sample()["cable_length_m"]
+                    self.robot.set_cable_length_setpoint(session.hold)
+            else:
+                session.hold = None
+            self.robot.step()
+            sample = self.robot.sample()
+            faults = (FAULT_WATCHDOG if watchdog else 0) | (FAULT_ESTOP if session.estop else 0)
+            if sample["faults"]:
+                faults |= FAULT_THERMAL
+            try:
+                link.send(
+                    MessageType.FEEDBACK,
+                    *sample["cable_length_m"],
+                    *sample["cable_speed_m_s"],
+                    *sample["motor_current_a"],
+                    sample["spine_force_n"],
+                    sample["theta1_rad"],
+                    sample["theta2_rad"],
+                    faults,
+                    int(1e6 * (time.monotonic() - started)),
+                )
+            except LinkError:
+                break
+            next_tick += period
+            delay = next_tick - time.perf_counter()
+            if delay > 0.0:
+                time.sleep(delay)
+            else:
+                next_tick = time.perf_counter()
+        link.close()
