@@ -101,10 +101,20 @@ class Emulator:
         session = _Session(link=link, last_reference_s=time.monotonic())
         period = 1.0 / self.tick_hz
         next_tick = time.perf_counter()
-        last_seen = 0.0
-        started = time.monotonic()
+        last_seen = time.monotonic()
+        started = last_seen
         while not self._stop.is_set() and not link.closed.is_set():
             now = time.monotonic()
+            if link.received_at.get(MessageType.HELLO, 0.0) > last_seen:
+                # a HELLO within a session restarts it: the e-stop is cleared
+                session.estop = False
+                link.send(
+                    MessageType.HELLO,
+                    PROTOCOL_VERSION,
+                    int(self.tick_hz),
+                    int(self.tick_hz),
+                    int(1000 * self.watchdog_s),
+                )
             if link.received_at.get(MessageType.ESTOP, 0.0) > last_seen:
                 session.estop = True
                 link.send(MessageType.ESTOP_ACK)

@@ -26,6 +26,7 @@ from fastapi.responses import FileResponse, HTMLResponse, JSONResponse, PlainTex
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from starlette.websockets import WebSocketDisconnect
 
+from hardware_bridge.backend import BridgeBackend, RobotBackend
 from server.auth import COOKIE, AccessPolicy
 from server.gate import GateError, MotionLimits, SafetyGate
 from server.loop import CommandError, RobotLoop
@@ -210,7 +211,11 @@ def create_app(config: ConsoleConfig) -> FastAPI:
 
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        robot = SimulatedRobot(config.params)
+        robot: RobotBackend
+        if config.robot == "sim":
+            robot = SimulatedRobot(config.params)
+        else:
+            robot = BridgeBackend(config.params, config.robot, control_period_s=1 / config.tick_hz)
         gate = SafetyGate(config.params, MotionLimits())
         ring = TelemetryRing(capacity=int(10 * config.tick_hz))
         loop = RobotLoop(robot, gate, ring, tick_hz=config.tick_hz)
@@ -227,6 +232,8 @@ def create_app(config: ConsoleConfig) -> FastAPI:
                 recorder.stop()
             loop.stop()
             scene.stop()
+            if isinstance(robot, BridgeBackend):
+                robot.close()
 
     app = FastAPI(
         title="Spar console",

@@ -17,6 +17,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from hardware_bridge.backend import RobotBackend
 from server.gate import GateError, SafetyGate, Verdict
 from server.telemetry import TelemetryRing
 from sim.kinematics import FloatArray
@@ -67,15 +68,16 @@ class RobotLoop:
 
     def __init__(
         self,
-        robot: SimulatedRobot,
+        robot: RobotBackend,
         gate: SafetyGate,
         ring: TelemetryRing,
         *,
         tick_hz: float = 500.0,
     ) -> None:
-        if abs(1.0 / tick_hz - robot.control_period_s) > 1e-12:
+        if isinstance(robot, SimulatedRobot) and abs(1 / tick_hz - robot.control_period_s) > 1e-12:
             robot = _retimed(robot, 1.0 / tick_hz)
-        self.robot, self.gate, self.ring = robot, gate, ring
+        self.robot: RobotBackend = robot
+        self.gate, self.ring = gate, ring
         self.tick_hz = tick_hz
         self.period_s = 1.0 / tick_hz
         self._lock = threading.Lock()
@@ -244,6 +246,7 @@ class RobotLoop:
         """Latch the e-stop and hold the endpoint where it is."""
         self.gate.estop.engage(reason)
         with self._lock:
+            self.robot.on_estop()
             here = np.asarray(self.robot.endpoint_m, dtype=float)
             self._command = None
             self._run = None
@@ -256,6 +259,8 @@ class RobotLoop:
             self.gate.estop.reset()
         except GateError as exc:
             raise CommandError(409, "not_estopped", str(exc)) from None
+        with self._lock:
+            self.robot.on_estop_reset()
 
     def configure(self, **changes: Any) -> None:
         """Apply robot settings atomically (the robot validates them all first)."""

@@ -30,10 +30,10 @@ def serve(
     recordings_dir: Path,
 ) -> int:
     """Run the console until interrupted; print the URL (with the token) once it listens."""
-    if robot != "sim":
+    if robot != "sim" and not robot.startswith("tcp://"):
         raise ServeError(
-            f"--robot {robot!r}: this console drives the simulated robot ('sim'); serial:// and "
-            "tcp:// robots arrive with the hardware bridge"
+            f"--robot {robot!r}: accepted 'sim' (the simulated robot) or tcp://HOST:PORT (a "
+            "controller speaking docs/protocol.md); serial:// comes with the serial transport"
         )
     if not is_loopback(host) and not token:
         raise ServeError(

@@ -207,6 +207,12 @@ class SimulatedRobot:
             self._state.cable_setpoint_m = self._state.cable_command_m.copy()
         self._state.cable_target_m = lengths.copy()
 
+    def on_estop(self) -> None:
+        """The console latched its e-stop: the simulated amplifiers stay on and hold."""
+
+    def on_estop_reset(self) -> None:
+        """The console's e-stop was reset: nothing to do in the simulation."""
+
     def set_spine_force_setpoint(self, force_n: float) -> None:
         """The active spine's constant force reference, N."""
         self.configure(spine_force_n=float(force_n))

@@ -34,7 +34,7 @@ class RunningConsole:
 
 @contextmanager
 def running_console(
-    tick_hz: float = 500.0, recordings_dir: Path | None = None
+    tick_hz: float = 500.0, recordings_dir: Path | None = None, robot: str = "sim"
 ) -> Iterator[RunningConsole]:
     """Start a console on 127.0.0.1 (any free port) and stop it afterwards."""
     config = ConsoleConfig(
@@ -44,6 +44,7 @@ def running_console(
         port=0,
         tick_hz=tick_hz,
         recordings_dir=recordings_dir or Path(tempfile.mkdtemp(prefix="spar-recordings-")),
+        robot=robot,
     )
     app = create_app(config)
     server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning"))
