@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import socket
 import threading
 import time
 import urllib.parse
@@ -29,6 +28,7 @@ import numpy.typing as npt
 from hardware_bridge.emulator import FAULT_ESTOP, FAULT_THERMAL, FAULT_WATCHDOG
 from hardware_bridge.link import Link, LinkError, handshake
 from hardware_bridge.protocol import PROTOCOL_VERSION, MessageType
+from hardware_bridge.transports import open_stream
 from sim.kinematics import (
     FloatArray,
     KinematicsError,
@@ -77,14 +77,14 @@ class RobotBackend(Protocol):
 
 
 class BridgeBackend:
-    """A controller at ``tcp://HOST:PORT``, reconnecting with backoff when the link drops."""
+    """A controller at ``tcp://HOST:PORT`` or ``serial:///dev/X?baud=N``, reconnecting with
+    backoff when the link drops."""
 
     def __init__(self, params: RobotParams, url: str, *, control_period_s: float = 0.002) -> None:
         where = urllib.parse.urlsplit(url)
-        if where.scheme != "tcp" or where.hostname is None or where.port is None:
-            raise ValueError(f"robot {url!r}: expected tcp://HOST:PORT")
+        if where.scheme not in ("tcp", "serial"):
+            raise ValueError(f"robot {url!r}: expected tcp://HOST:PORT or serial:///dev/X?baud=N")
         self.params, self.url = params, url
-        self._address = (where.hostname, where.port)
         self.control_period_s = control_period_s
         self._settings = RobotSettings().validated(params)
         self._link: Link | None = None
@@ -112,12 +112,9 @@ class BridgeBackend:
                 continue
             fresh = None
             try:
-                sock = socket.create_connection(self._address, timeout=1.0)
-                sock.settimeout(None)
-                sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-                fresh = Link(sock)
+                fresh = Link(open_stream(self.url))
                 handshake(fresh, rate_hz=round(1 / self.control_period_s), watchdog_ms=100)
-            except (OSError, LinkError):
+            except (OSError, LinkError, ValueError):
                 if fresh is not None:
                     fresh.close()
                 self._stop.wait(backoff)

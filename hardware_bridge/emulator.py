@@ -4,18 +4,22 @@ It plays the thesis' analog servos: REFERENCE frames carry cable lengths and a s
 the cable and spine loops run inside it (the simulated robot's, with its prefilter opened up —
 the console prefilters). Every tick it sends FEEDBACK. Its watchdog holds position when no
 reference has come for ``watchdog_s`` (100 ms) and says so in the fault bits; ESTOP is held and
-acknowledged. One console at a time.
+acknowledged. One console at a time, over TCP or a pseudo-terminal (``--pty``, for testing the
+serial path: the console opens the printed device with pyserial).
 """
 
 from __future__ import annotations
 
+import os
 import socket
 import threading
 import time
+import tty
 from dataclasses import dataclass
 
 from hardware_bridge.link import Link, LinkError
 from hardware_bridge.protocol import PROTOCOL_VERSION, MessageType
+from hardware_bridge.transports import FdStream, SocketStream
 from sim.params import RobotParams
 from sim.presets import thesis
 from sim.robot import RobotSettings, SimulatedRobot
@@ -45,6 +49,7 @@ class Emulator:
         *,
         host: str = "127.0.0.1",
         port: int = 7001,
+        pty: bool = False,
         params: RobotParams | None = None,
         tick_hz: float = 500.0,
         watchdog_s: float = 0.1,
@@ -56,8 +61,18 @@ class Emulator:
             settings=RobotSettings(prefilter_rad_s=1000.0),
             control_period_s=1.0 / tick_hz,
         )
-        self._server = socket.create_server((host, port))
-        self.port = self._server.getsockname()[1]
+        self._server: socket.socket | None = None
+        self._pty: int | None = None
+        self.device: str | None = None
+        self.port = 0
+        if pty:
+            master, slave = os.openpty()
+            tty.setraw(slave)
+            self._pty, self._pty_slave = master, slave
+            self.device = os.ttyname(slave)
+        else:
+            self._server = socket.create_server((host, port))
+            self.port = self._server.getsockname()[1]
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._serve, name="spar-emulator", daemon=True)
         self.sessions = 0
@@ -68,10 +83,19 @@ class Emulator:
 
     def stop(self) -> None:
         self._stop.set()
-        self._server.close()
+        if self._server is not None:
+            self._server.close()
         self._thread.join(timeout=5.0)
+        if self._pty is not None:
+            os.close(self._pty)
+            os.close(self._pty_slave)
 
     def _serve(self) -> None:
+        if self._pty is not None:  # one line, one console at a time on it
+            while not self._stop.is_set():
+                self._run_session(Link(FdStream(self._pty, owned=False)))
+            return
+        assert self._server is not None
         self._server.settimeout(0.2)
         while not self._stop.is_set():
             try:
@@ -80,7 +104,7 @@ class Emulator:
                 continue
             conn.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             self.sessions += 1
-            self._run_session(Link(conn))
+            self._run_session(Link(SocketStream(conn)))
 
     def _run_session(self, link: Link) -> None:
         try:

@@ -1,4 +1,4 @@
-"""One end of a protocol link over a byte stream (a TCP socket here; serial comes next).
+"""One end of a protocol link over a byte stream (TCP, serial or a pty: ``transports``).
 
 A :class:`Link` owns a reader thread that decodes frames into the newest message of each type
 (latest value wins) and counts what it drops and what sequence numbers it never saw; sending is
@@ -8,8 +8,6 @@ another protocol version with a message that says both versions.
 
 from __future__ import annotations
 
-import contextlib
-import socket
 import threading
 import time
 from dataclasses import dataclass, field
@@ -21,6 +19,7 @@ from hardware_bridge.protocol import (
     MessageType,
     encode_frame,
 )
+from hardware_bridge.transports import ByteStream
 
 __all__ = ["Link", "LinkError", "LinkStats", "handshake"]
 
@@ -41,7 +40,7 @@ class LinkStats:
 class Link:
     """A protocol endpoint on a connected socket."""
 
-    sock: socket.socket
+    stream: ByteStream
     decoder: FrameDecoder = field(default_factory=FrameDecoder)
     stats: LinkStats = field(default_factory=LinkStats)
     latest: dict[MessageType, Frame] = field(default_factory=dict)
@@ -62,7 +61,7 @@ class Link:
             frame = encode_frame(kind, self._sequence, *values)
             self._sequence = (self._sequence + 1) & 0xFFFF
             try:
-                self.sock.sendall(frame)
+                self.stream.write(frame)
             except OSError as exc:
                 self.closed.set()
                 raise LinkError(f"the link is closed: {exc}") from None
@@ -81,17 +80,12 @@ class Link:
 
     def close(self) -> None:
         self.closed.set()
-        with contextlib.suppress(OSError):
-            self.sock.shutdown(socket.SHUT_RDWR)
-        self.sock.close()
+        self.stream.close()
 
     def _read_forever(self) -> None:
         while not self.closed.is_set():
-            try:
-                data = self.sock.recv(4096)
-            except OSError:
-                data = b""
-            if not data:
+            data = self.stream.read_some()
+            if data is None:
                 self.closed.set()
                 with self._arrived:
                     self._arrived.notify_all()

@@ -232,6 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Serve the wire protocol (docs/protocol.md) with the simulated robot.",
     )
     emulate.add_argument("--listen", default="tcp://127.0.0.1:7001", metavar="tcp://HOST:PORT")
+    emulate.add_argument(
+        "--pty", action="store_true", help="serve on a pseudo-terminal and print its device"
+    )
 
     capture = commands.add_parser(
         "capture",
@@ -462,16 +465,22 @@ def _emulate(args: argparse.Namespace) -> int:
     from hardware_bridge.emulator import Emulator
 
     where = urllib.parse.urlsplit(args.listen)
-    if where.scheme != "tcp" or where.hostname is None or where.port is None:
+    if not args.pty and (where.scheme != "tcp" or where.hostname is None or where.port is None):
         print(f"spar: error: --listen {args.listen!r}: expected tcp://HOST:PORT", file=sys.stderr)
         return EXIT_USAGE
     try:
         params = load_robot_params(args.config, args.set)
-        emulator = Emulator(host=where.hostname, port=where.port, params=params).start()
+        if args.pty:
+            emulator = Emulator(pty=True, params=params).start()
+            address = f"serial://{emulator.device}"
+        else:
+            assert where.hostname is not None and where.port is not None
+            emulator = Emulator(host=where.hostname, port=where.port, params=params).start()
+            address = f"tcp://{where.hostname}:{emulator.port}"
     except (ConfigError, ParameterError, OSError) as exc:
         print(f"spar: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    print(f"Spar controller emulator: tcp://{where.hostname}:{emulator.port}", flush=True)
+    print(f"Spar controller emulator: {address}", flush=True)
     with contextlib.suppress(KeyboardInterrupt):
         while True:
             time.sleep(1.0)

@@ -30,10 +30,10 @@ def serve(
     recordings_dir: Path,
 ) -> int:
     """Run the console until interrupted; print the URL (with the token) once it listens."""
-    if robot != "sim" and not robot.startswith("tcp://"):
+    if robot != "sim" and not robot.startswith(("tcp://", "serial://")):
         raise ServeError(
-            f"--robot {robot!r}: accepted 'sim' (the simulated robot) or tcp://HOST:PORT (a "
-            "controller speaking docs/protocol.md); serial:// comes with the serial transport"
+            f"--robot {robot!r}: accepted 'sim' (the simulated robot), tcp://HOST:PORT or "
+            "serial:///dev/X?baud=N (a controller speaking docs/protocol.md)"
         )
     if not is_loopback(host) and not token:
         raise ServeError(

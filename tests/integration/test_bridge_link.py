@@ -14,6 +14,7 @@ import pytest
 from hardware_bridge.emulator import FAULT_ESTOP, FAULT_WATCHDOG, Emulator
 from hardware_bridge.link import Link, LinkError, handshake
 from hardware_bridge.protocol import MessageType, cobs_encode
+from hardware_bridge.transports import SocketStream, open_stream
 
 
 @pytest.fixture
@@ -27,7 +28,7 @@ def emulator() -> Iterator[Emulator]:
 def link(emulator: Emulator) -> Iterator[Link]:
     sock = socket.create_connection(("127.0.0.1", emulator.port), timeout=5)
     sock.settimeout(None)
-    connected = Link(sock)
+    connected = Link(SocketStream(sock))
     handshake(connected, rate_hz=500, watchdog_ms=100)
     yield connected
     connected.close()
@@ -85,7 +86,7 @@ def test_a_controller_of_another_version_is_refused_clearly() -> None:
         controller_end.sendall(cobs_encode(body) + b"\x00")
 
     threading.Thread(target=old_controller, daemon=True).start()
-    link = Link(console_end)
+    link = Link(SocketStream(console_end))
     with pytest.raises(LinkError, match="speaks protocol version 9; this console speaks 1"):
         handshake(link, rate_hz=500, watchdog_ms=100, timeout_s=1.0)
     link.close()
@@ -110,10 +111,28 @@ def test_spar_emulate_serves_the_protocol() -> None:
             port = int(line.rsplit(":", 1)[1])
             sock = socket.create_connection(("127.0.0.1", port), timeout=10)
             sock.settimeout(None)
-            link = Link(sock)
+            link = Link(SocketStream(sock))
             handshake(link, rate_hz=500, watchdog_ms=100, timeout_s=10.0)
             assert len(_lengths(link)) == 3
             link.close()
         finally:
             child.terminate()
             child.wait(timeout=10)
+
+
+def test_the_protocol_over_a_real_pseudo_terminal_with_pyserial() -> None:
+    """The serial path: the emulator on a pty, the console side through pyserial at 921600."""
+    emulator = Emulator(pty=True).start()
+    try:
+        assert emulator.device is not None
+        link = Link(open_stream(f"serial://{emulator.device}?baud=921600"))
+        handshake(link, rate_hz=500, watchdog_ms=100, timeout_s=5.0)
+        start = _lengths(link)
+        for _ in range(60):
+            link.send(MessageType.REFERENCE, start[0] - 0.005, start[1], start[2], 111.2)
+            time.sleep(0.01)
+        assert _lengths(link)[0] == pytest.approx(start[0] - 0.005, abs=1e-3)
+        assert link.decoder.stats.dropped == 0
+        link.close()
+    finally:
+        emulator.stop()
