@@ -474,7 +474,8 @@ def _emulate(args: argparse.Namespace) -> int:
             emulator = Emulator(pty=True, params=params).start()
             address = f"serial://{emulator.device}"
         else:
-            assert where.hostname is not None and where.port is not None
+            assert where.hostname is not None
+            assert where.port is not None
             emulator = Emulator(host=where.hostname, port=where.port, params=params).start()
             address = f"tcp://{where.hostname}:{emulator.port}"
     except (ConfigError, ParameterError, OSError) as exc:
