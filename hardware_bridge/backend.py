@@ -43,7 +43,10 @@ from sim.statics import LoadCase, cable_tensions, min_spine_force
 __all__ = ["FEEDBACK_TIMEOUT_S", "BridgeBackend", "RobotBackend"]
 
 FEEDBACK_TIMEOUT_S = 0.05
-"""Feedback silent this long is a lost link: a fault, and the loop stops motion."""
+"""Feedback silent this long is a lost link: a fault, and the loop stops motion. Silent means
+for this long in wall-clock time *and* in console ticks: when the console process itself stalls
+(garbage collection, a busy thread holding the GIL), the frames wait in the socket and are read
+on the next ticks, which is not the controller's silence (issue 6)."""
 
 
 class RobotBackend(Protocol):
@@ -99,6 +102,8 @@ class BridgeBackend:
         self._temperature = np.full(3, params.motor.ambient_temp_c)
         self._stop = threading.Event()
         self.reconnects = 0
+        self._feedback_seen_at = 0.0  # arrival (monotonic s) of the newest feedback a tick saw
+        self._silent_ticks = 0  # console ticks since that feedback arrived
         self._connector = threading.Thread(target=self._keep_connected, daemon=True)
         self._connector.start()
 
@@ -178,6 +183,12 @@ class BridgeBackend:
     def step(self, duration_s: float | None = None) -> None:
         """One control period: prefilter, kinematics, spine reference, send REFERENCE."""
         periods = 1 if duration_s is None else max(1, round(duration_s / self.control_period_s))
+        link = self._link
+        arrived = -1.0 if link is None else link.received_at.get(MessageType.FEEDBACK, 0.0)
+        if arrived != self._feedback_seen_at:
+            self._feedback_seen_at, self._silent_ticks = arrived, 0
+        else:
+            self._silent_ticks += periods
         for _ in range(periods):
             corner = self._settings.prefilter_rad_s or self.params.control.prefilter_rad_s
             self._reference += (1.0 - math.exp(-corner * self.control_period_s)) * (
@@ -185,7 +196,6 @@ class BridgeBackend:
             )
             self._spine_force_command = self._spine_reference()
             lengths = cable_lengths(self._reference, self.params.geometry.base_radius_m)
-            link = self._link
             if link is not None and not link.closed.is_set():
                 with contextlib.suppress(LinkError):
                     link.send(MessageType.REFERENCE, *lengths.tolist(), self._spine_force_command)
@@ -227,8 +237,11 @@ class BridgeBackend:
         fresh = (
             link is not None
             and not link.closed.is_set()
-            and time.monotonic() - link.received_at.get(MessageType.FEEDBACK, 0.0)
-            < FEEDBACK_TIMEOUT_S
+            and MessageType.FEEDBACK in link.received_at
+            and (
+                time.monotonic() - link.received_at[MessageType.FEEDBACK] < FEEDBACK_TIMEOUT_S
+                or self._silent_ticks * self.control_period_s < FEEDBACK_TIMEOUT_S
+            )
         )
         faults = [] if fresh else ["link_lost"]
         warnings: list[str] = []

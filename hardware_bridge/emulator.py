@@ -10,7 +10,9 @@ serial path: the console opens the printed device with pyserial).
 
 from __future__ import annotations
 
+import collections
 import os
+import random
 import socket
 import threading
 import time
@@ -24,12 +26,32 @@ from sim.params import RobotParams
 from sim.presets import thesis
 from sim.robot import RobotSettings, SimulatedRobot
 
-__all__ = ["FAULT_ESTOP", "FAULT_THERMAL", "FAULT_WATCHDOG", "Emulator"]
+__all__ = ["FAULT_ESTOP", "FAULT_THERMAL", "FAULT_WATCHDOG", "Emulator", "FaultInjection"]
 
 FAULT_WATCHDOG = 1 << 0
 """No reference within the watchdog time: holding position."""
 FAULT_ESTOP = 1 << 1
 FAULT_THERMAL = 1 << 2
+
+
+@dataclass(frozen=True, kw_only=True)
+class FaultInjection:
+    """What the emulator does wrong on purpose, to test the console's handling of it."""
+
+    drop: float = 0.0
+    """Fraction of frames lost, each way."""
+    corrupt: float = 0.0
+    """Fraction of outgoing frames with one byte flipped."""
+    latency_s: float = 0.0
+    jitter_s: float = 0.0
+    """Outgoing frames are delayed by latency ± jitter (uniform), keeping their order."""
+    silent_after_s: float | None = None
+    """Stop sending anything this long into a session."""
+    freeze_sensor_after_s: float | None = None
+    """From then on, report the cable lengths of that moment (a stuck potentiometer)."""
+    motor_fault_after_s: float | None = None
+    """From then on, report a motor (thermal) fault."""
+    seed: int = 0
 
 
 @dataclass
@@ -53,8 +75,11 @@ class Emulator:
         params: RobotParams | None = None,
         tick_hz: float = 500.0,
         watchdog_s: float = 0.1,
+        faults: FaultInjection | None = None,
     ) -> None:
         self.params = params or thesis()
+        self.faults = faults or FaultInjection()
+        self._random = random.Random(self.faults.seed)
         self.tick_hz, self.watchdog_s = tick_hz, watchdog_s
         self.robot = SimulatedRobot(
             self.params,
@@ -106,6 +131,29 @@ class Emulator:
             self.sessions += 1
             self._run_session(Link(SocketStream(conn)))
 
+    def _send(
+        self,
+        link: Link,
+        outbox: collections.deque[tuple[float, bytes]],
+        kind: MessageType,
+        *values: float | int,
+    ) -> None:
+        """Send a frame through the fault injection: dropped, corrupted or delayed."""
+        injected, now = self.faults, time.monotonic()
+        frame = link.frame(kind, *values)
+        if injected.drop > 0.0 and self._random.random() < injected.drop:
+            frame = b""
+        elif injected.corrupt > 0.0 and self._random.random() < injected.corrupt:
+            broken = bytearray(frame)
+            broken[self._random.randrange(len(broken) - 1)] ^= 0x5A
+            frame = bytes(broken)
+        delay = injected.latency_s + injected.jitter_s * (2.0 * self._random.random() - 1.0)
+        due = max(now + max(delay, 0.0), outbox[-1][0] if outbox else 0.0)
+        if frame:
+            outbox.append((due, frame))
+        while outbox and outbox[0][0] <= now:
+            link.write(outbox.popleft()[1])
+
     def _run_session(self, link: Link) -> None:
         try:
             hello = link.wait_for(MessageType.HELLO, 2.0)
@@ -127,6 +175,8 @@ class Emulator:
         next_tick = time.perf_counter()
         last_seen = time.monotonic()
         started = last_seen
+        outbox: collections.deque[tuple[float, bytes]] = collections.deque()
+        frozen: list[float] | None = None
         while not self._stop.is_set() and not link.closed.is_set():
             now = time.monotonic()
             if link.received_at.get(MessageType.HELLO, 0.0) > last_seen:
@@ -143,7 +193,8 @@ class Emulator:
                 session.estop = True
                 link.send(MessageType.ESTOP_ACK)
             reference_at = link.received_at.get(MessageType.REFERENCE, 0.0)
-            if reference_at > last_seen and not session.estop:
+            lost = self.faults.drop > 0.0 and self._random.random() < self.faults.drop
+            if reference_at > last_seen and not session.estop and not lost:
                 l1, l2, l3, force = link.latest[MessageType.REFERENCE].values()
                 self.robot.set_cable_length_setpoint([l1, l2, l3])
                 if self.robot.settings.spine_mode == "active":
@@ -160,12 +211,27 @@ class Emulator:
             self.robot.step()
             sample = self.robot.sample()
             faults = (FAULT_WATCHDOG if watchdog else 0) | (FAULT_ESTOP if session.estop else 0)
-            if sample["faults"]:
+            age = now - started
+            injected = self.faults
+            if sample["faults"] or (
+                injected.motor_fault_after_s is not None and age >= injected.motor_fault_after_s
+            ):
                 faults |= FAULT_THERMAL
+            lengths = sample["cable_length_m"]
+            if injected.freeze_sensor_after_s is not None and age >= injected.freeze_sensor_after_s:
+                if frozen is None:
+                    frozen = lengths
+                lengths = frozen
+            if injected.silent_after_s is not None and age >= injected.silent_after_s:
+                outbox.clear()
+                link.closed.wait(period)
+                continue
             try:
-                link.send(
+                self._send(
+                    link,
+                    outbox,
                     MessageType.FEEDBACK,
-                    *sample["cable_length_m"],
+                    *lengths,
                     *sample["cable_speed_m_s"],
                     *sample["motor_current_a"],
                     sample["spine_force_n"],

@@ -56,16 +56,24 @@ class Link:
         self._reader = threading.Thread(target=self._read_forever, daemon=True)
         self._reader.start()
 
-    def send(self, kind: MessageType, *values: float | int) -> None:
+    def frame(self, kind: MessageType, *values: float | int) -> bytes:
+        """The next numbered frame, not yet sent (for :meth:`write`, e.g. after a delay)."""
         with self._send_lock:
             frame = encode_frame(kind, self._sequence, *values)
             self._sequence = (self._sequence + 1) & 0xFFFF
+            return frame
+
+    def write(self, frame: bytes) -> None:
+        with self._send_lock:
             try:
                 self.stream.write(frame)
             except OSError as exc:
                 self.closed.set()
                 raise LinkError(f"the link is closed: {exc}") from None
             self.stats.sent += 1
+
+    def send(self, kind: MessageType, *values: float | int) -> None:
+        self.write(self.frame(kind, *values))
 
     def wait_for(self, kind: MessageType, timeout_s: float, *, after: float = 0.0) -> Frame:
         """The newest ``kind`` frame received after ``after`` (monotonic s), waiting for it."""

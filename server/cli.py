@@ -235,6 +235,14 @@ def build_parser() -> argparse.ArgumentParser:
     emulate.add_argument(
         "--pty", action="store_true", help="serve on a pseudo-terminal and print its device"
     )
+    faults = emulate.add_argument_group("fault injection")
+    faults.add_argument("--drop", type=float, default=0.0, metavar="F", help="frames lost, 0–1")
+    faults.add_argument("--corrupt", type=float, default=0.0, metavar="F", help="frames corrupted")
+    faults.add_argument("--latency-ms", type=float, default=0.0, metavar="MS")
+    faults.add_argument("--jitter-ms", type=float, default=0.0, metavar="MS")
+    faults.add_argument("--silent-after-s", type=float, default=None, metavar="S")
+    faults.add_argument("--freeze-sensor-after-s", type=float, default=None, metavar="S")
+    faults.add_argument("--motor-fault-after-s", type=float, default=None, metavar="S")
 
     capture = commands.add_parser(
         "capture",
@@ -462,21 +470,35 @@ def _emulate(args: argparse.Namespace) -> int:
     import time
     import urllib.parse
 
-    from hardware_bridge.emulator import Emulator
+    from hardware_bridge.emulator import Emulator, FaultInjection
 
     where = urllib.parse.urlsplit(args.listen)
     if not args.pty and (where.scheme != "tcp" or where.hostname is None or where.port is None):
         print(f"spar: error: --listen {args.listen!r}: expected tcp://HOST:PORT", file=sys.stderr)
         return EXIT_USAGE
+    if not (0.0 <= args.drop <= 1.0 and 0.0 <= args.corrupt <= 1.0):
+        print("spar: error: --drop and --corrupt are fractions from 0 to 1", file=sys.stderr)
+        return EXIT_USAGE
+    injected = FaultInjection(
+        drop=args.drop,
+        corrupt=args.corrupt,
+        latency_s=args.latency_ms / 1000.0,
+        jitter_s=args.jitter_ms / 1000.0,
+        silent_after_s=args.silent_after_s,
+        freeze_sensor_after_s=args.freeze_sensor_after_s,
+        motor_fault_after_s=args.motor_fault_after_s,
+    )
     try:
         params = load_robot_params(args.config, args.set)
         if args.pty:
-            emulator = Emulator(pty=True, params=params).start()
+            emulator = Emulator(pty=True, params=params, faults=injected).start()
             address = f"serial://{emulator.device}"
         else:
             assert where.hostname is not None
             assert where.port is not None
-            emulator = Emulator(host=where.hostname, port=where.port, params=params).start()
+            emulator = Emulator(
+                host=where.hostname, port=where.port, params=params, faults=injected
+            ).start()
             address = f"tcp://{where.hostname}:{emulator.port}"
     except (ConfigError, ParameterError, OSError) as exc:
         print(f"spar: error: {exc}", file=sys.stderr)
