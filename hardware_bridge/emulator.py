@@ -192,11 +192,16 @@ class Emulator:
             if link.received_at.get(MessageType.ESTOP, 0.0) > last_seen:
                 session.estop = True
                 link.send(MessageType.ESTOP_ACK)
+            if link.received_at.get(MessageType.HEARTBEAT, 0.0) > last_seen:
+                try:
+                    self._send(link, outbox, MessageType.HEARTBEAT)
+                except LinkError:
+                    break
             reference_at = link.received_at.get(MessageType.REFERENCE, 0.0)
             lost = self.faults.drop > 0.0 and self._random.random() < self.faults.drop
             if reference_at > last_seen and not session.estop and not lost:
                 l1, l2, l3, force = link.latest[MessageType.REFERENCE].values()
-                self.robot.set_cable_length_setpoint([l1, l2, l3])
+                self.robot.set_cable_length_setpoint([l1, l2, l3], prefiltered=True)
                 if self.robot.settings.spine_mode == "active":
                     self.robot.configure(spine_force_n=float(force))
                 session.last_reference_s = reference_at
@@ -205,7 +210,7 @@ class Emulator:
             if watchdog or session.estop:
                 if session.hold is None:  # latch where the cables are, once, and hold there
                     session.hold = self.robot.sample()["cable_length_m"]
-                    self.robot.set_cable_length_setpoint(session.hold)
+                    self.robot.set_cable_length_setpoint(session.hold, prefiltered=True)
             else:
                 session.hold = None
             self.robot.step()

@@ -12,6 +12,12 @@ With the console (``spar serve`` in its own process on loopback): ``teleop_laten
 p99) from a teleop WebSocket setpoint sent to the first 100 Hz telemetry sample whose setpoint
 moved toward it, and ``loop_overrun_rate`` and ``loop_jitter_ms_p99`` with 20 telemetry clients
 at 100 Hz each.
+
+``link_round_trip_ms`` (p50, p99, per transport): a HEARTBEAT from the console's side of the
+wire protocol to ``spar emulate`` in its own process, over TCP on loopback and over a
+pseudo-terminal through pyserial at 921600 baud, to the HEARTBEAT it answers at its next 2 ms
+tick; ``link_frame_loss`` counts the feedback frames missing from the sequence numbers, or
+rejected by the decoder, over the same runs (no fault injection).
 """
 
 from __future__ import annotations
@@ -29,6 +35,9 @@ from typing import Any
 import numpy as np
 from websockets.sync.client import connect
 
+from hardware_bridge.link import Link, handshake
+from hardware_bridge.protocol import MessageType
+from hardware_bridge.transports import open_stream
 from server.auth import new_token
 from sim.robot import SimulatedRobot
 from sim.trajectories import chapter7_trajectories
@@ -95,6 +104,52 @@ def _console_process() -> Iterator[tuple[str, str]]:
     finally:
         child.terminate()
         child.wait(timeout=10)
+
+
+@contextlib.contextmanager
+def _emulator_process(*args: str) -> Iterator[str]:
+    """``spar emulate ARGS`` in its own process: the address it prints."""
+    child = subprocess.Popen(
+        [sys.executable, "-m", "server.cli", "emulate", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        assert child.stdout is not None
+        line = next(
+            (text for text in iter(child.stdout.readline, "") if text.startswith("Spar")), ""
+        )
+        if not line:
+            raise RuntimeError("the emulator did not start")
+        yield line.split(": ", 1)[1].strip()
+    finally:
+        child.terminate()
+        child.wait(timeout=10)
+        if child.stdout is not None:
+            child.stdout.close()
+
+
+def link_round_trip(url: str, *, pings: int = 500) -> dict[str, float]:
+    """HEARTBEAT → HEARTBEAT round trips (ms) and the feedback frame loss on ``url``."""
+    link = Link(open_stream(url))
+    try:
+        handshake(link, rate_hz=500, watchdog_ms=100, timeout_s=10.0)
+        trips = []
+        for _ in range(pings):
+            sent = time.monotonic()
+            link.send(MessageType.HEARTBEAT)
+            link.wait_for(MessageType.HEARTBEAT, 1.0, after=sent)
+            trips.append(1000.0 * (time.monotonic() - sent))
+            time.sleep(0.003)
+        lost = link.stats.lost + link.decoder.stats.dropped
+        return {
+            **_percentiles(trips),
+            "frame_loss": lost / (link.stats.received + lost),
+            "frames": float(link.stats.received),
+        }
+    finally:
+        link.close()
 
 
 def _percentiles(values: list[float]) -> dict[str, float]:
@@ -184,4 +239,12 @@ def run_benchmarks(*, simulated_s: float = 20.0, console: bool = True) -> dict[s
         with _console_process() as (base, token):
             report["teleop_latency_ms"] = teleop_latency_ms(base, token)
             report.update(loop_under_load(base, token, seconds=min(simulated_s, 10.0)))
+    report["link_round_trip_ms"] = {}
+    report["link_frame_loss"] = {}
+    for transport, args in (("tcp", ("--listen", "tcp://127.0.0.1:0")), ("pty", ("--pty",))):
+        with _emulator_process(*args) as address:
+            url = address if transport == "tcp" else f"{address}?baud=921600"
+            trips = link_round_trip(url)
+        report["link_frame_loss"][transport] = trips.pop("frame_loss")
+        report["link_round_trip_ms"][transport] = trips
     return report

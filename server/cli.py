@@ -219,7 +219,9 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--host", default="127.0.0.1", help="bind address (default loopback)")
     serve.add_argument("--port", type=int, default=8000, help="TCP port (0: any free port)")
     serve.add_argument("--token", default=None, help="access token (default: $SPAR_TOKEN or new)")
-    serve.add_argument("--robot", default="sim", help="sim (the simulated robot)")
+    serve.add_argument(
+        "--robot", default="sim", help="sim, tcp://HOST:PORT or serial:///dev/X?baud=N"
+    )
     serve.add_argument("--tick-hz", type=float, default=500.0, help="robot loop rate")
     serve.add_argument(
         "--recordings-dir", type=Path, default=Path("recordings"), help="where MCAP files go"

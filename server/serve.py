@@ -52,6 +52,7 @@ def serve(
         port=port,
         tick_hz=tick_hz,
         recordings_dir=recordings_dir,
+        robot=robot,
     )
     server = uvicorn.Server(
         uvicorn.Config(create_app(config), host=host, port=port, log_level="warning")

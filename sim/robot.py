@@ -198,12 +198,18 @@ class SimulatedRobot:
         s.cable_setpoint_m = None
         s.cable_target_m = None
 
-    def set_cable_length_setpoint(self, lengths_m: npt.ArrayLike) -> None:
-        """Command the three cable lengths directly (m), through the prefilter."""
+    def set_cable_length_setpoint(
+        self, lengths_m: npt.ArrayLike, *, prefiltered: bool = False
+    ) -> None:
+        """Command the three cable lengths directly (m), through the prefilter, or — with
+        ``prefiltered`` — as the servo references themselves, applied at once: the computer's
+        part ran elsewhere (the console of a bridged robot; the emulator's servos take them)."""
         lengths = np.asarray(lengths_m, dtype=float)
         if lengths.shape != (3,) or not np.all(np.isfinite(lengths)) or np.any(lengths <= 0):
             raise ValueError("a cable-length setpoint is three positive numbers (m)")
-        if self._state.cable_setpoint_m is None:
+        if prefiltered:
+            self._state.cable_setpoint_m = lengths.copy()
+        elif self._state.cable_setpoint_m is None:
             self._state.cable_setpoint_m = self._state.cable_command_m.copy()
         self._state.cable_target_m = lengths.copy()
 

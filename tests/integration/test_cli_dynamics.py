@@ -93,6 +93,9 @@ def test_bench_reports_the_realtime_factor() -> None:
     assert doc["sim_realtime_factor"] > 0.0
     assert doc["sim_realtime_factor_interpreted"] > 0.0
     assert doc["physics_step_s"] == 5e-4
+    for transport in ("tcp", "pty"):  # spar emulate in its own process, one 2 ms tick away
+        assert 0.0 < doc["link_round_trip_ms"][transport]["p50"] < 1000.0
+        assert doc["link_frame_loss"][transport] == 0.0  # reliable transports, no injection
 
 
 @pytest.mark.parametrize(
