@@ -231,8 +231,8 @@ def test_config_file_and_set_options(tmp_path: Path) -> None:
             "spar: error: --host 0.0.0.0: binding a non-loopback address needs an explicit --token",
         ),
         (
-            ("serve", "--robot", "tcp://h:1"),
-            "spar: error: --robot 'tcp://h:1': this console drives",
+            ("serve", "--robot", "udp://h:1"),
+            "spar: error: --robot 'udp://h:1': accepted 'sim'",
         ),
     ],
 )

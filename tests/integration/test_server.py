@@ -218,11 +218,11 @@ def test_telemetry_stream_has_contiguous_seq_or_counts_the_gap(console: RunningC
 
 def test_telemetry_rate_and_fields(console: RunningConsole) -> None:
     with _ws(console, "/ws/telemetry", "&rate_hz=20&fields=endpoint_m,cable_tension_n") as ws:
-        began = time.monotonic()
         messages = [json.loads(ws.recv(timeout=5)) for _ in range(10)]
-        elapsed = time.monotonic() - began
     assert set(messages[0]) == {"seq", "t_s", "missed", "endpoint_m", "cable_tension_n"}
-    assert elapsed == pytest.approx(10 / 20, rel=0.5)
+    # robot time between samples, not wall clock (this machine is noisy): 50 ms ± 5 ticks
+    periods = [b["t_s"] - a["t_s"] for a, b in itertools.pairwise(messages)]
+    assert sorted(periods)[len(periods) // 2] == pytest.approx(1 / 20, abs=0.01)
     assert messages[-1]["missed"] > 10  # 500 Hz ticks sampled at 20 Hz: the skipped ones counted
 
 
