@@ -119,6 +119,14 @@ class BridgeBackend:
             try:
                 fresh = Link(open_stream(self.url))
                 handshake(fresh, rate_hz=round(1 / self.control_period_s), watchdog_ms=100)
+                geo, p = self.params.geometry, self.params
+                fresh.send(
+                    MessageType.CONFIG,
+                    geo.cable_length_min_m,
+                    geo.cable_length_max_m,
+                    p.spine.active_force_max_n,
+                    p.amplifier.peak_current_a,
+                )
             except (OSError, LinkError, ValueError):
                 if fresh is not None:
                     fresh.close()

@@ -26,12 +26,21 @@ from sim.params import RobotParams
 from sim.presets import thesis
 from sim.robot import RobotSettings, SimulatedRobot
 
-__all__ = ["FAULT_ESTOP", "FAULT_THERMAL", "FAULT_WATCHDOG", "Emulator", "FaultInjection"]
+__all__ = [
+    "FAULT_CONFIG_REFUSED",
+    "FAULT_ESTOP",
+    "FAULT_THERMAL",
+    "FAULT_WATCHDOG",
+    "Emulator",
+    "FaultInjection",
+]
 
 FAULT_WATCHDOG = 1 << 0
 """No reference within the watchdog time: holding position."""
 FAULT_ESTOP = 1 << 1
 FAULT_THERMAL = 1 << 2
+FAULT_CONFIG_REFUSED = 1 << 3
+"""A CONFIG the controller cannot honour (sent in a FAULT frame; the old limits stay)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -61,6 +70,8 @@ class _Session:
     estop: bool = False
     hold: list[float] | None = None
     """Cable lengths latched when the watchdog or the e-stop stopped motion."""
+    limits: tuple[float, float, float] | None = None
+    """From CONFIG: cable length min, max (m) and spine force max (N) the references are held in."""
 
 
 class Emulator:
@@ -192,6 +203,13 @@ class Emulator:
             if link.received_at.get(MessageType.ESTOP, 0.0) > last_seen:
                 session.estop = True
                 link.send(MessageType.ESTOP_ACK)
+            if link.received_at.get(MessageType.CONFIG, 0.0) > last_seen:
+                low, high, force_max, current_a = link.latest[MessageType.CONFIG].values()
+                amplifier_a = self.robot.params.amplifier.peak_current_a
+                if 0.0 < low < high and force_max > 0.0 and 0.0 < current_a <= amplifier_a:
+                    session.limits = (float(low), float(high), float(force_max))
+                else:  # e.g. more current than the amplifiers have: refused, limits kept
+                    link.send(MessageType.FAULT, FAULT_CONFIG_REFUSED)
             if link.received_at.get(MessageType.HEARTBEAT, 0.0) > last_seen:
                 try:
                     self._send(link, outbox, MessageType.HEARTBEAT)
@@ -201,6 +219,10 @@ class Emulator:
             lost = self.faults.drop > 0.0 and self._random.random() < self.faults.drop
             if reference_at > last_seen and not session.estop and not lost:
                 l1, l2, l3, force = link.latest[MessageType.REFERENCE].values()
+                if session.limits is not None:
+                    low, high, force_max = session.limits
+                    l1, l2, l3 = (min(max(v, low), high) for v in (l1, l2, l3))
+                    force = min(max(force, 0.0), force_max)
                 self.robot.set_cable_length_setpoint([l1, l2, l3], prefiltered=True)
                 if self.robot.settings.spine_mode == "active":
                     self.robot.configure(spine_force_n=float(force))

@@ -11,7 +11,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from hardware_bridge.emulator import FAULT_ESTOP, FAULT_WATCHDOG, Emulator
+from hardware_bridge.emulator import FAULT_CONFIG_REFUSED, FAULT_ESTOP, FAULT_WATCHDOG, Emulator
 from hardware_bridge.link import Link, LinkError, handshake
 from hardware_bridge.protocol import MessageType, cobs_encode
 from hardware_bridge.transports import SocketStream, open_stream
@@ -53,6 +53,30 @@ def test_references_move_the_emulated_cables(link: Link) -> None:
     assert moved[0] == pytest.approx(target[0], abs=1e-3)
     assert link.stats.received > 300  # feedback streams at the tick rate
     assert link.decoder.stats.dropped == 0
+
+
+def test_config_limits_hold_the_references(link: Link) -> None:
+    """CONFIG's cable length limits bound what the controller's servos are given."""
+    start = _lengths(link)
+    high = start[0] + 0.005
+    link.send(MessageType.CONFIG, 0.5 * start[0], high, 150.0, 5.0)
+    for _ in range(100):  # 1 s of references asking for 2 cm past the limit
+        link.send(MessageType.REFERENCE, start[0] + 0.02, start[1], start[2], 111.2)
+        time.sleep(0.01)
+    assert _lengths(link)[0] == pytest.approx(high, abs=1e-3)  # at the limit, not past it
+
+
+def test_a_config_the_amplifiers_cannot_honour_is_refused(link: Link) -> None:
+    sent = time.monotonic()
+    link.send(MessageType.CONFIG, 1.0, 2.0, 150.0, 1000.0)  # 1000 A
+    assert int(link.wait_for(MessageType.FAULT, 2.0, after=sent).values()[0]) & (
+        FAULT_CONFIG_REFUSED
+    )
+    start = _lengths(link)
+    for _ in range(100):  # no limits were set: the reference is followed
+        link.send(MessageType.REFERENCE, start[0] + 0.01, start[1], start[2], 111.2)
+        time.sleep(0.01)
+    assert _lengths(link)[0] == pytest.approx(start[0] + 0.01, abs=1e-3)
 
 
 def test_watchdog_holds_and_reports_then_clears(link: Link) -> None:
