@@ -112,6 +112,8 @@ class Emulator:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._serve, name="spar-emulator", daemon=True)
         self.sessions = 0
+        self.limits: tuple[float, float, float] | None = None
+        """The limits of the newest accepted CONFIG (cable length min, max m; spine force N)."""
 
     def start(self) -> Emulator:
         self._thread.start()
@@ -207,7 +209,7 @@ class Emulator:
                 low, high, force_max, current_a = link.latest[MessageType.CONFIG].values()
                 amplifier_a = self.robot.params.amplifier.peak_current_a
                 if 0.0 < low < high and force_max > 0.0 and 0.0 < current_a <= amplifier_a:
-                    session.limits = (float(low), float(high), float(force_max))
+                    session.limits = self.limits = (float(low), float(high), float(force_max))
                 else:  # e.g. more current than the amplifiers have: refused, limits kept
                     link.send(MessageType.FAULT, FAULT_CONFIG_REFUSED)
             if link.received_at.get(MessageType.HEARTBEAT, 0.0) > last_seen:

@@ -10,6 +10,7 @@ import httpx
 import pytest
 
 from hardware_bridge.emulator import Emulator
+from sim.presets import thesis
 from tests.integration.console_server import RunningConsole, running_console
 
 
@@ -35,6 +36,15 @@ def test_a_setpoint_moves_the_emulated_endpoint(bridged: tuple[RunningConsole, E
     with console.client() as api:
         _wait(api, lambda s: not s["faults"] and not s["estop"], 10.0)
         assert api.get("/api/health").json()["robot"].startswith("tcp://")
+        params = thesis()  # the console's CONFIG reached the controller
+        assert emulator.limits == pytest.approx(
+            (
+                params.geometry.cable_length_min_m,
+                params.geometry.cable_length_max_m,
+                params.spine.active_force_max_n,
+            ),
+            rel=1e-6,
+        )
         target = [0.1, 0.0, 1.5]
         assert api.put("/api/setpoint", json={"position_m": target}).status_code == 200
         state = _wait(api, lambda s: abs(s["endpoint_m"][0] - 0.1) < 0.01, 5.0)
