@@ -99,7 +99,8 @@ def test_a_frozen_sensor_freezes_the_feedback() -> None:
 def test_five_percent_dropped_frames_still_track_a_circle(console_with: Any) -> None:
     console = console_with(FaultInjection(drop=0.05, seed=3))
     with console.client() as api:
-        _wait(api, lambda s: not s["faults"] and not s["estop"], 10.0)
+        ready = _wait(api, lambda s: not s["faults"] and not s["estop"], 10.0)
+        assert not ready["estop"], ready["estop_reason"]
         center = [0.0, 0.0, 1.5]
         spec = {
             "kind": "circle",
@@ -110,7 +111,8 @@ def test_five_percent_dropped_frames_still_track_a_circle(console_with: Any) -> 
             "plane": "yz",
         }
         body = api.post("/api/trajectories", json=spec).json()
-        assert api.post(f"/api/trajectories/{body['id']}/run").status_code == 202
+        run = api.post(f"/api/trajectories/{body['id']}/run")
+        assert run.status_code == 202, run.text
         radii = []
         deadline = time.monotonic() + 15.0
         while time.monotonic() < deadline:
