@@ -39,7 +39,9 @@ def test_capture_writes_the_stream(console: RunningConsole, tmp_path: Path, suff
             ]
             missed = {m.name: m.metadata for m in reader.iter_metadata()}["spar.capture"]["missed"]
         assert seqs[-1] - seqs[0] + 1 == len(seqs) + int(missed)  # gaps are the missed count
-    assert len(seqs) > 300  # a second at up to 500 Hz over loopback
+    # a second of the 500 Hz loop; under load the client may get fewer samples, never fewer ticks
+    assert seqs[-1] - seqs[0] > 300
+    assert len(seqs) > 50
     assert seqs == sorted(seqs)
 
 
