@@ -9,6 +9,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import httpx
 import uvicorn
@@ -63,3 +64,13 @@ def running_console(
     finally:
         server.should_exit = True
         thread.join(timeout=10.0)
+
+
+def wait_for_state(api: httpx.Client, predicate: Any, timeout_s: float = 5.0) -> dict[str, Any]:
+    """Poll ``/api/state`` every 50 ms until ``predicate(state)`` or the timeout; the last state."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        state: dict[str, Any] = api.get("/api/state").json()
+        if predicate(state) or time.monotonic() > deadline:
+            return state
+        time.sleep(0.05)

@@ -2,25 +2,13 @@
 
 from __future__ import annotations
 
-import time
 from collections.abc import Iterator
-from typing import Any
 
-import httpx
 import pytest
 
 from hardware_bridge.emulator import Emulator
 from sim.presets import thesis
-from tests.integration.console_server import RunningConsole, running_console
-
-
-def _wait(api: httpx.Client, predicate: Any, timeout_s: float) -> dict[str, Any]:
-    deadline = time.monotonic() + timeout_s
-    while True:
-        state: dict[str, Any] = api.get("/api/state").json()
-        if predicate(state) or time.monotonic() > deadline:
-            return state
-        time.sleep(0.05)
+from tests.integration.console_server import RunningConsole, running_console, wait_for_state
 
 
 @pytest.fixture
@@ -34,7 +22,7 @@ def bridged() -> Iterator[tuple[RunningConsole, Emulator]]:
 def test_a_setpoint_moves_the_emulated_endpoint(bridged: tuple[RunningConsole, Emulator]) -> None:
     console, emulator = bridged
     with console.client() as api:
-        _wait(api, lambda s: not s["faults"] and not s["estop"], 10.0)
+        wait_for_state(api, lambda s: not s["faults"] and not s["estop"], 10.0)
         assert api.get("/api/health").json()["robot"].startswith("tcp://")
         params = thesis()  # the console's CONFIG reached the controller
         assert emulator.limits == pytest.approx(
@@ -47,7 +35,7 @@ def test_a_setpoint_moves_the_emulated_endpoint(bridged: tuple[RunningConsole, E
         )
         target = [0.1, 0.0, 1.5]
         assert api.put("/api/setpoint", json={"position_m": target}).status_code == 200
-        state = _wait(api, lambda s: abs(s["endpoint_m"][0] - 0.1) < 0.01, 5.0)
+        state = wait_for_state(api, lambda s: abs(s["endpoint_m"][0] - 0.1) < 0.01, 5.0)
     assert abs(state["endpoint_m"][0] - 0.1) < 0.01  # from the controller's cable lengths
     # the emulated robot itself: within 2 cm — its cables stretch ≈ 5 mm each under the spine
     # force, which the kinematics of the measured (paid-out) lengths cannot see
@@ -59,23 +47,23 @@ def test_killing_the_controller_faults_and_a_restart_recovers_after_reset(
 ) -> None:
     console, emulator = bridged
     with console.client() as api:
-        _wait(api, lambda s: not s["faults"], 10.0)
+        wait_for_state(api, lambda s: not s["faults"], 10.0)
         port = emulator.port
         emulator.stop()  # the controller goes away
-        faulted = _wait(api, lambda s: s["estop"], 2.0)
+        faulted = wait_for_state(api, lambda s: s["estop"], 2.0)
         assert faulted["estop"] is True
         assert "link_lost" in (faulted["estop_reason"] or "")
         assert api.put("/api/setpoint", json={"position_m": [0.0, 0.0, 1.5]}).status_code == 409
         restarted = Emulator(port=port).start()  # the controller comes back on the same port
         try:
-            _wait(api, lambda s: "link_lost" not in s["faults"], 10.0)
+            wait_for_state(api, lambda s: "link_lost" not in s["faults"], 10.0)
             assert api.post("/api/estop/reset").status_code == 200
-            state = _wait(api, lambda s: not s["estop"] and not s["faults"], 5.0)
+            state = wait_for_state(api, lambda s: not s["estop"] and not s["faults"], 5.0)
             assert state["estop"] is False
             assert (
                 api.put("/api/setpoint", json={"position_m": [0.05, 0.0, 1.5]}).status_code == 200
             )
-            moved = _wait(api, lambda s: abs(s["endpoint_m"][0] - 0.05) < 0.01, 5.0)
+            moved = wait_for_state(api, lambda s: abs(s["endpoint_m"][0] - 0.05) < 0.01, 5.0)
             assert abs(moved["endpoint_m"][0] - 0.05) < 0.01  # control resumed, no restart
         finally:
             restarted.stop()
@@ -84,7 +72,7 @@ def test_killing_the_controller_faults_and_a_restart_recovers_after_reset(
 def test_estop_reaches_the_controller(bridged: tuple[RunningConsole, Emulator]) -> None:
     console, _ = bridged
     with console.client() as api:
-        _wait(api, lambda s: not s["faults"], 10.0)
+        wait_for_state(api, lambda s: not s["faults"], 10.0)
         api.post("/api/estop")
-        state = _wait(api, lambda s: "controller_estop" in s["warnings"], 2.0)
+        state = wait_for_state(api, lambda s: "controller_estop" in s["warnings"], 2.0)
         assert "controller_estop" in state["warnings"]  # acknowledged and held by the controller

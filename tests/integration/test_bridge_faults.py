@@ -8,7 +8,6 @@ import time
 from collections.abc import Iterator
 from typing import Any
 
-import httpx
 import pytest
 
 from hardware_bridge.backend import FEEDBACK_TIMEOUT_S, BridgeBackend
@@ -17,7 +16,7 @@ from hardware_bridge.link import Link, handshake
 from hardware_bridge.protocol import MessageType
 from hardware_bridge.transports import SocketStream
 from sim.presets import thesis
-from tests.integration.console_server import RunningConsole, running_console
+from tests.integration.console_server import RunningConsole, running_console, wait_for_state
 
 
 def _link(emulator: Emulator) -> Link:
@@ -26,15 +25,6 @@ def _link(emulator: Emulator) -> Link:
     link = Link(SocketStream(sock))
     handshake(link, rate_hz=500, watchdog_ms=100, timeout_s=5.0)
     return link
-
-
-def _wait(api: httpx.Client, predicate: Any, timeout_s: float) -> dict[str, Any]:
-    deadline = time.monotonic() + timeout_s
-    while True:
-        state: dict[str, Any] = api.get("/api/state").json()
-        if predicate(state) or time.monotonic() > deadline:
-            return state
-        time.sleep(0.05)
 
 
 @pytest.fixture
@@ -99,7 +89,7 @@ def test_a_frozen_sensor_freezes_the_feedback() -> None:
 def test_five_percent_dropped_frames_still_track_a_circle(console_with: Any) -> None:
     console = console_with(FaultInjection(drop=0.05, seed=3))
     with console.client() as api:
-        ready = _wait(api, lambda s: not s["faults"] and not s["estop"], 10.0)
+        ready = wait_for_state(api, lambda s: not s["faults"] and not s["estop"], 10.0)
         assert not ready["estop"], ready["estop_reason"]
         center = [0.0, 0.0, 1.5]
         spec = {
@@ -130,8 +120,8 @@ def test_five_percent_dropped_frames_still_track_a_circle(console_with: Any) -> 
 def test_a_silent_controller_faults_the_console_within_the_timeout(console_with: Any) -> None:
     console = console_with(FaultInjection(silent_after_s=1.5))
     with console.client() as api:
-        _wait(api, lambda s: not s["faults"], 10.0)
-        state = _wait(api, lambda s: s["estop"], 5.0)
+        wait_for_state(api, lambda s: not s["faults"], 10.0)
+        state = wait_for_state(api, lambda s: s["estop"], 5.0)
         assert state["estop"] is True
         assert "link_lost" in state["estop_reason"]
 
@@ -139,7 +129,7 @@ def test_a_silent_controller_faults_the_console_within_the_timeout(console_with:
 def test_a_motor_fault_stops_motion(console_with: Any) -> None:
     console = console_with(FaultInjection(motor_fault_after_s=1.0))
     with console.client() as api:
-        state = _wait(api, lambda s: s["estop"], 8.0)
+        state = wait_for_state(api, lambda s: s["estop"], 8.0)
         assert "thermal_fault:controller" in state["estop_reason"]
 
 

@@ -14,10 +14,11 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
 
 import httpx
 from websockets.sync.client import connect
+
+from tests.integration.console_server import wait_for_state
 
 TOKEN = "process-token-0123456789"
 STEP_M = [0.1, 0.0, 0.0]
@@ -64,20 +65,11 @@ def _client(base_url: str) -> httpx.Client:
     )
 
 
-def _wait(api: httpx.Client, predicate: Any, timeout_s: float) -> dict[str, Any]:
-    deadline = time.monotonic() + timeout_s
-    while True:
-        state: dict[str, Any] = api.get("/api/state").json()
-        if predicate(state) or time.monotonic() > deadline:
-            return state
-        time.sleep(0.05)
-
-
 def _step_response(base_url: str, robot: str) -> dict[int, list[float]]:
     """Cable lengths (m) by console tick from the step's first tick, for ``RECORD_S``."""
     with _client(base_url) as api:
         assert api.get("/api/health").json()["robot"] == robot
-        state = _wait(api, lambda s: not s["faults"] and not s["estop"], 20.0)
+        state = wait_for_state(api, lambda s: not s["faults"] and not s["estop"], 20.0)
         assert not state["faults"], state
         assert not state["estop"], state
         home = state["setpoint_m"]
@@ -128,19 +120,19 @@ def test_killing_the_emulator_process_faults_and_a_new_one_recovers(tmp_path: Pa
         _client(url) as api,
     ):
         assert api.get("/api/health").json()["robot"] == f"tcp://127.0.0.1:{port}"
-        _wait(api, lambda s: not s["faults"] and not s["estop"], 20.0)
+        wait_for_state(api, lambda s: not s["faults"] and not s["estop"], 20.0)
         killed_at = time.monotonic()
         child.kill()
-        faulted = _wait(api, lambda s: s["estop"], 5.0)
+        faulted = wait_for_state(api, lambda s: s["estop"], 5.0)
         # 10× the 50 ms timeout: room for the polling and a noisy machine
         assert time.monotonic() - killed_at < 0.5
         assert "link_lost" in (faulted["estop_reason"] or "")
         with _emulator(port):
-            _wait(api, lambda s: "link_lost" not in s["faults"], 20.0)
+            wait_for_state(api, lambda s: "link_lost" not in s["faults"], 20.0)
             assert api.post("/api/estop/reset").status_code == 200
-            state = _wait(api, lambda s: not s["estop"] and not s["faults"], 5.0)
+            state = wait_for_state(api, lambda s: not s["estop"] and not s["faults"], 5.0)
             assert not state["estop"]
             target = [0.05, 0.0, 1.5]
             assert api.put("/api/setpoint", json={"position_m": target}).status_code == 200
-            moved = _wait(api, lambda s: abs(s["endpoint_m"][0] - 0.05) < 0.01, 5.0)
+            moved = wait_for_state(api, lambda s: abs(s["endpoint_m"][0] - 0.05) < 0.01, 5.0)
             assert abs(moved["endpoint_m"][0] - 0.05) < 0.01

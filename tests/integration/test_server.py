@@ -15,7 +15,7 @@ from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
 
 from server.telemetry import TelemetrySample
-from tests.integration.console_server import TOKEN, RunningConsole, running_console
+from tests.integration.console_server import TOKEN, RunningConsole, running_console, wait_for_state
 
 HOME = [0.0, 0.0, 1.4986]  # the simulated robot starts vertical, mid-range
 
@@ -37,15 +37,6 @@ def api(console: RunningConsole) -> Iterator[httpx.Client]:
         if state["lease_holder"]:
             client.request("DELETE", "/api/lease", json={"client": state["lease_holder"]})
         client.patch("/api/config", json={"spine_mode": "passive", "load_kg": 0.0})
-
-
-def _wait_for(api: httpx.Client, predicate: Any, timeout_s: float = 5.0) -> dict[str, Any]:
-    deadline = time.monotonic() + timeout_s
-    while True:
-        state: dict[str, Any] = api.get("/api/state").json()
-        if predicate(state) or time.monotonic() > deadline:
-            return state
-        time.sleep(0.05)
 
 
 def _distance(a: list[float], b: list[float]) -> float:
@@ -113,7 +104,7 @@ def test_setpoint_moves_the_endpoint_there(api: httpx.Client) -> None:
     reply = api.put("/api/setpoint", json={"position_m": target})
     assert reply.status_code == 200
     assert reply.json()["accepted"]["position_m"] == target
-    state = _wait_for(api, lambda s: _distance(s["endpoint_m"], target) < 0.01)
+    state = wait_for_state(api, lambda s: _distance(s["endpoint_m"], target) < 0.01)
     # within 1 cm: the cables stretch ≈ 5 mm under the 25 lbf spine force
     assert _distance(state["endpoint_m"], target) < 0.01
     assert state["setpoint_m"] == pytest.approx(target)
@@ -132,7 +123,7 @@ def test_a_setpoint_outside_the_workspace_is_refused_and_moves_nothing(
     api: httpx.Client, target: list[float], reason: str
 ) -> None:
     api.put("/api/setpoint", json={"position_m": HOME})
-    before = _wait_for(api, lambda s: _distance(s["setpoint_m"], HOME) < 1e-9)
+    before = wait_for_state(api, lambda s: _distance(s["setpoint_m"], HOME) < 1e-9)
     reply = api.put("/api/setpoint", json={"position_m": target})
     assert reply.status_code == 422
     detail = reply.json()["detail"]
@@ -174,7 +165,7 @@ def test_malformed_setpoints_get_422(api: httpx.Client, body: dict[str, Any]) ->
 # ------------------------------------------------------------------------------ e-stop
 def test_estop_latches_and_reset_restores_control(api: httpx.Client) -> None:
     assert api.post("/api/estop").json() == {"estop": True}
-    state = _wait_for(api, lambda s: s["mode"] == "estopped")
+    state = wait_for_state(api, lambda s: s["mode"] == "estopped")
     assert state["estop"] is True
     refused = api.put("/api/setpoint", json={"position_m": [0.1, 0.0, 1.5]})
     assert refused.status_code == 409
@@ -197,7 +188,7 @@ def test_config_patch_is_validated_and_atomic(api: httpx.Client) -> None:
     good = api.patch("/api/config", json={"spine_mode": "active", "spine_force_n": 100.0})
     assert good.status_code == 200
     assert good.json()["spine_mode"] == "active"
-    state = _wait_for(api, lambda s: abs(s["spine_force_n"] - 100.0) < 2.0)
+    state = wait_for_state(api, lambda s: abs(s["spine_force_n"] - 100.0) < 2.0)
     assert state["spine_mode"] == "active"
     assert state["spine_force_n"] == pytest.approx(100.0, rel=0.02)
 
@@ -298,7 +289,7 @@ def test_teleop_lease_setpoint_and_deadman(console: RunningConsole, api: httpx.C
         alice.send(json.dumps({"type": "estop"}))
         reply = json.loads(alice.recv(timeout=5))
         assert (reply["type"], reply["to"]) == ("ack", "estop")
-    state = _wait_for(api, lambda s: s["estop"])
+    state = wait_for_state(api, lambda s: s["estop"])
     assert state["estop"] is True
     assert state["lease_holder"] is None  # released when alice disconnected
 
