@@ -27,6 +27,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from collections.abc import Iterator
@@ -82,52 +83,38 @@ def _interpreted_factor(simulated_s: float) -> float:
 
 
 @contextlib.contextmanager
-def _console_process() -> Iterator[tuple[str, str]]:
-    """``spar serve`` in its own process on a free loopback port: (http base URL, token)."""
-    token = new_token()
-    child = subprocess.Popen(
-        [sys.executable, "-m", "server.cli", "serve", "--port", "0", "--token", token],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-    )
-    try:
-        assert child.stdout is not None
-        for line in iter(child.stdout.readline, ""):
-            if line.startswith("Spar console: "):
-                url = line.split(" ", 2)[2].strip()
-                base = url.split("/?")[0]
-                break
-        else:
-            raise RuntimeError("the console did not start")
-        yield base, token
-    finally:
-        child.terminate()
-        child.wait(timeout=10)
+def _spar_process(*args: str) -> Iterator[str]:
+    """``spar ARGS`` in its own process: the address in the first line it prints that starts
+    with "Spar" (its stderr is shown if it exits before printing one)."""
+    with tempfile.TemporaryFile(mode="w+") as errors:
+        child = subprocess.Popen(
+            [sys.executable, "-m", "server.cli", *args],
+            stdout=subprocess.PIPE,
+            stderr=errors,
+            text=True,
+        )
+        try:
+            assert child.stdout is not None
+            line = next(
+                (text for text in iter(child.stdout.readline, "") if text.startswith("Spar")), ""
+            )
+            if not line:
+                errors.seek(0)
+                raise RuntimeError(f"spar {args[0]} did not start: {errors.read()[-2000:]}")
+            yield line.split(": ", 1)[1].strip()
+        finally:
+            child.terminate()
+            child.wait(timeout=10)
+            if child.stdout is not None:
+                child.stdout.close()
 
 
 @contextlib.contextmanager
-def _emulator_process(*args: str) -> Iterator[str]:
-    """``spar emulate ARGS`` in its own process: the address it prints."""
-    child = subprocess.Popen(
-        [sys.executable, "-m", "server.cli", "emulate", *args],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-    )
-    try:
-        assert child.stdout is not None
-        line = next(
-            (text for text in iter(child.stdout.readline, "") if text.startswith("Spar")), ""
-        )
-        if not line:
-            raise RuntimeError("the emulator did not start")
-        yield line.split(": ", 1)[1].strip()
-    finally:
-        child.terminate()
-        child.wait(timeout=10)
-        if child.stdout is not None:
-            child.stdout.close()
+def _console_process() -> Iterator[tuple[str, str]]:
+    """``spar serve`` in its own process on a free loopback port: (http base URL, token)."""
+    token = new_token()
+    with _spar_process("serve", "--port", "0", "--token", token) as url:
+        yield url.split("/?")[0], token
 
 
 def link_round_trip(url: str, *, pings: int = 500) -> dict[str, float]:
@@ -242,7 +229,7 @@ def run_benchmarks(*, simulated_s: float = 20.0, console: bool = True) -> dict[s
     report["link_round_trip_ms"] = {}
     report["link_frame_loss"] = {}
     for transport, args in (("tcp", ("--listen", "tcp://127.0.0.1:0")), ("pty", ("--pty",))):
-        with _emulator_process(*args) as address:
+        with _spar_process("emulate", *args) as address:
             url = address if transport == "tcp" else f"{address}?baud=921600"
             trips = link_round_trip(url)
         report["link_frame_loss"][transport] = trips.pop("frame_loss")
