@@ -156,6 +156,32 @@ class BridgeBackend:
                 rate = round(1 / self.control_period_s)
                 link.send(MessageType.HELLO, PROTOCOL_VERSION, rate, rate, 100)
 
+    @property
+    def connected(self) -> bool:
+        """The link is open and its feedback fresh (:data:`FEEDBACK_TIMEOUT_S`)."""
+        link = self._link
+        return (
+            link is not None
+            and not link.closed.is_set()
+            and MessageType.FEEDBACK in link.received_at
+            and (
+                time.monotonic() - link.received_at[MessageType.FEEDBACK] < FEEDBACK_TIMEOUT_S
+                or self._silent_ticks * self.control_period_s < FEEDBACK_TIMEOUT_S
+            )
+        )
+
+    def wait_connected(self, timeout_s: float) -> bool:
+        """Block until :attr:`connected` or ``timeout_s`` passes; whether it connected.
+
+        The console waits here before its loop's first tick, so that a robot that is
+        reachable starts without a ``link_lost`` e-stop; one that is not starts e-stopped."""
+        deadline = time.monotonic() + timeout_s
+        while not self.connected:
+            if time.monotonic() > deadline:
+                return False
+            self._stop.wait(0.01)
+        return True
+
     def close(self) -> None:
         self._stop.set()
         self._connector.join(timeout=2.0)
@@ -240,18 +266,8 @@ class BridgeBackend:
 
     def sample(self) -> dict[str, Any]:
         """A telemetry sample with the fields of the simulated robot's."""
-        link = self._link
         feedback = self._feedback()
-        fresh = (
-            link is not None
-            and not link.closed.is_set()
-            and MessageType.FEEDBACK in link.received_at
-            and (
-                time.monotonic() - link.received_at[MessageType.FEEDBACK] < FEEDBACK_TIMEOUT_S
-                or self._silent_ticks * self.control_period_s < FEEDBACK_TIMEOUT_S
-            )
-        )
-        faults = [] if fresh else ["link_lost"]
+        faults = [] if self.connected else ["link_lost"]
         warnings: list[str] = []
         if feedback is None:
             lengths = cable_lengths(self._reference, self.params.geometry.base_radius_m).tolist()

@@ -11,6 +11,7 @@ import asyncio
 import contextlib
 import dataclasses
 import json
+import logging
 import time
 import uuid
 from collections.abc import AsyncIterator, Awaitable, Callable
@@ -41,7 +42,11 @@ from sim.trajectories import Trajectory
 
 __all__ = ["ConsoleConfig", "TeleopMessage", "create_app"]
 
+log = logging.getLogger(__name__)
+
 OPEN_PATHS = frozenset({"/api/health"})
+ROBOT_CONNECT_TIMEOUT_S = 5.0
+"""How long ``spar serve --robot URL`` waits for the first feedback before the loop starts."""
 VISER_CLIENT = Path(viser.__file__).parent / "client" / "build" / "index.html"
 WEB_DIR = Path(__file__).resolve().parent.parent / "web"
 WEB_FILES = {
@@ -216,6 +221,13 @@ def create_app(config: ConsoleConfig) -> FastAPI:
             robot = SimulatedRobot(config.params)
         else:
             robot = BridgeBackend(config.params, config.robot, control_period_s=1 / config.tick_hz)
+            if not await asyncio.to_thread(robot.wait_connected, ROBOT_CONNECT_TIMEOUT_S):
+                log.warning(
+                    "robot at %s did not answer in %.0f s: the console starts e-stopped "
+                    "(link_lost) and connects when it does",
+                    config.robot,
+                    ROBOT_CONNECT_TIMEOUT_S,
+                )
         gate = SafetyGate(config.params, MotionLimits())
         ring = TelemetryRing(capacity=int(10 * config.tick_hz))
         loop = RobotLoop(robot, gate, ring, tick_hz=config.tick_hz)
@@ -279,7 +291,8 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         return {
             "status": status,
             "robot": console.config.robot,
-            "connected": console.loop.running,
+            "connected": console.loop.running
+            and (not isinstance(console.loop.robot, BridgeBackend) or console.loop.robot.connected),
             "tick_hz": console.config.tick_hz,
             "uptime_s": time.monotonic() - console.loop.started_s,
         }

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import socket
 from collections.abc import Iterator
 
 import pytest
 
+import server.app
 from hardware_bridge.emulator import Emulator
 from sim.presets import thesis
 from tests.integration.console_server import RunningConsole, running_console, wait_for_state
@@ -17,6 +19,30 @@ def bridged() -> Iterator[tuple[RunningConsole, Emulator]]:
     with running_console(robot=f"tcp://127.0.0.1:{emulator.port}") as console:
         yield console, emulator
     emulator.stop()
+
+
+def test_a_reachable_robot_starts_connected_and_not_estopped(
+    bridged: tuple[RunningConsole, Emulator],
+) -> None:
+    console, _ = bridged  # the loop's first tick waited for the first feedback
+    with console.client() as api:
+        first = api.get("/api/state").json()
+        assert first["faults"] == [] and first["estop"] is False, first["estop_reason"]
+        assert api.get("/api/health").json()["connected"] is True
+
+
+def test_an_absent_robot_starts_estopped_and_not_connected(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setattr(server.app, "ROBOT_CONNECT_TIMEOUT_S", 0.3)
+    with socket.socket() as probe:  # a port nobody listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    with running_console(robot=f"tcp://127.0.0.1:{port}") as console, console.client() as api:
+        state = wait_for_state(api, lambda s: s["estop"], 5.0)
+        assert "link_lost" in (state["estop_reason"] or "")
+        assert api.get("/api/health").json()["connected"] is False
+        assert api.put("/api/setpoint", json={"position_m": [0.0, 0.0, 1.5]}).status_code == 409
 
 
 def test_a_setpoint_moves_the_emulated_endpoint(bridged: tuple[RunningConsole, Emulator]) -> None:
