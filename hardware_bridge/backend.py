@@ -48,6 +48,9 @@ for this long in wall-clock time *and* in console ticks: when the console proces
 (garbage collection, a busy thread holding the GIL), the frames wait in the socket and are read
 on the next ticks, which is not the controller's silence (issue 6)."""
 
+CONTROLLER_WATCHDOG_MS = 100
+"""The controller holds position when references stop for this long (issue 6)."""
+
 
 class RobotBackend(Protocol):
     """What the robot loop drives (``sim.robot.SimulatedRobot`` and :class:`BridgeBackend`)."""
@@ -89,6 +92,7 @@ class BridgeBackend:
             raise ValueError(f"robot {url!r}: expected tcp://HOST:PORT or serial:///dev/X?baud=N")
         self.params, self.url = params, url
         self.control_period_s = control_period_s
+        self._rate_hz = round(1 / control_period_s)  # references and feedback, in the HELLO
         self._settings = RobotSettings().validated(params)
         self._link: Link | None = None
         self._lock = threading.Lock()
@@ -118,7 +122,7 @@ class BridgeBackend:
             fresh = None
             try:
                 fresh = Link(open_stream(self.url))
-                handshake(fresh, rate_hz=round(1 / self.control_period_s), watchdog_ms=100)
+                handshake(fresh, rate_hz=self._rate_hz, watchdog_ms=CONTROLLER_WATCHDOG_MS)
                 geo, p = self.params.geometry, self.params
                 fresh.send(
                     MessageType.CONFIG,
@@ -153,8 +157,8 @@ class BridgeBackend:
         link = self._link
         if link is not None and not link.closed.is_set():
             with contextlib.suppress(LinkError):
-                rate = round(1 / self.control_period_s)
-                link.send(MessageType.HELLO, PROTOCOL_VERSION, rate, rate, 100)
+                rate = self._rate_hz
+                link.send(MessageType.HELLO, PROTOCOL_VERSION, rate, rate, CONTROLLER_WATCHDOG_MS)
 
     @property
     def connected(self) -> bool:

@@ -27,7 +27,6 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Iterator
@@ -40,6 +39,7 @@ from hardware_bridge.link import Link, handshake
 from hardware_bridge.protocol import MessageType
 from hardware_bridge.transports import open_stream
 from server.auth import new_token
+from server.child_process import spar_child
 from sim.robot import SimulatedRobot
 from sim.trajectories import chapter7_trajectories
 
@@ -83,37 +83,10 @@ def _interpreted_factor(simulated_s: float) -> float:
 
 
 @contextlib.contextmanager
-def _spar_process(*args: str) -> Iterator[str]:
-    """``spar ARGS`` in its own process: the address in the first line it prints that starts
-    with "Spar" (its stderr is shown if it exits before printing one)."""
-    with tempfile.TemporaryFile(mode="w+") as errors:
-        child = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", *args],
-            stdout=subprocess.PIPE,
-            stderr=errors,
-            text=True,
-        )
-        try:
-            assert child.stdout is not None
-            line = next(
-                (text for text in iter(child.stdout.readline, "") if text.startswith("Spar")), ""
-            )
-            if not line:
-                errors.seek(0)
-                raise RuntimeError(f"spar {args[0]} did not start: {errors.read()[-2000:]}")
-            yield line.split(": ", 1)[1].strip()
-        finally:
-            child.terminate()
-            child.wait(timeout=10)
-            if child.stdout is not None:
-                child.stdout.close()
-
-
-@contextlib.contextmanager
 def _console_process() -> Iterator[tuple[str, str]]:
     """``spar serve`` in its own process on a free loopback port: (http base URL, token)."""
     token = new_token()
-    with _spar_process("serve", "--port", "0", "--token", token) as url:
+    with spar_child("serve", "--port", "0", "--token", token) as (_, url):
         yield url.split("/?")[0], token
 
 
@@ -229,7 +202,7 @@ def run_benchmarks(*, simulated_s: float = 20.0, console: bool = True) -> dict[s
     report["link_round_trip_ms"] = {}
     report["link_frame_loss"] = {}
     for transport, args in (("tcp", ("--listen", "tcp://127.0.0.1:0")), ("pty", ("--pty",))):
-        with _spar_process("emulate", *args) as address:
+        with spar_child("emulate", *args) as (_, address):
             url = address if transport == "tcp" else f"{address}?baud=921600"
             trips = link_round_trip(url)
         report["link_frame_loss"][transport] = trips.pop("frame_loss")

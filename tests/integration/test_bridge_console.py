@@ -27,7 +27,8 @@ def test_a_reachable_robot_starts_connected_and_not_estopped(
     console, _ = bridged  # the loop's first tick waited for the first feedback
     with console.client() as api:
         first = api.get("/api/state").json()
-        assert first["faults"] == [] and first["estop"] is False, first["estop_reason"]
+        assert first["faults"] == []
+        assert first["estop"] is False, first["estop_reason"]
         assert api.get("/api/health").json()["connected"] is True
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 import itertools
 import json
 import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -18,6 +17,7 @@ from pathlib import Path
 import httpx
 from websockets.sync.client import connect
 
+from server.child_process import spar_child
 from tests.integration.console_server import wait_for_state
 
 TOKEN = "process-token-0123456789"
@@ -27,35 +27,15 @@ PERIOD_S = 0.002
 
 
 @contextmanager
-def _spar(*args: str) -> Iterator[tuple[subprocess.Popen[str], str]]:
-    """``spar ARGS`` as a child process, with the first line it prints that names a URL."""
-    child = subprocess.Popen(
-        [sys.executable, "-m", "server.cli", *args],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.DEVNULL,
-        text=True,
-    )
-    try:
-        assert child.stdout is not None
-        line = next(text for text in iter(child.stdout.readline, "") if text.startswith("Spar"))
-        yield child, line.split(": ", 1)[1].strip()
-    finally:
-        child.terminate()
-        child.wait(timeout=10)
-        if child.stdout is not None:
-            child.stdout.close()
-
-
-@contextmanager
 def _emulator(port: int = 0) -> Iterator[tuple[subprocess.Popen[str], int]]:
-    with _spar("emulate", "--listen", f"tcp://127.0.0.1:{port}") as (child, where):
+    with spar_child("emulate", "--listen", f"tcp://127.0.0.1:{port}") as (child, where):
         yield child, int(where.rsplit(":", 1)[1])
 
 
 @contextmanager
 def _console(robot: str, recordings: Path) -> Iterator[str]:
     args = ["serve", "--port", "0", "--token", TOKEN, "--robot", robot]
-    with _spar(*args, "--recordings-dir", str(recordings)) as (_, url):
+    with spar_child(*args, "--recordings-dir", str(recordings)) as (_, url):
         yield url.split("/?", 1)[0]
 
 
