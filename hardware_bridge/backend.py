@@ -58,6 +58,16 @@ class RobotBackend(Protocol):
     params: RobotParams
     control_period_s: float
 
+    def start(self) -> None:
+        """Begin: a link connects (and keeps reconnecting) in the background."""
+
+    def stop(self) -> None:
+        """End: a link closes; the backend is not started again."""
+
+    @property
+    def connected(self) -> bool:
+        """The robot is there and its feedback fresh."""
+
     @property
     def settings(self) -> RobotSettings: ...
 
@@ -109,6 +119,9 @@ class BridgeBackend:
         self._feedback_seen_at = 0.0  # arrival (monotonic s) of the newest feedback a tick saw
         self._silent_ticks = 0  # console ticks since that feedback arrived
         self._connector = threading.Thread(target=self._keep_connected, daemon=True)
+
+    def start(self) -> None:
+        """Connect in the background, and reconnect with backoff whenever the link drops."""
         self._connector.start()
 
     # -------------------------------------------------------------------------- link
@@ -174,21 +187,11 @@ class BridgeBackend:
             )
         )
 
-    def wait_connected(self, timeout_s: float) -> bool:
-        """Block until :attr:`connected` or ``timeout_s`` passes; whether it connected.
-
-        The console waits here before its loop's first tick, so that a robot that is
-        reachable starts without a ``link_lost`` e-stop; one that is not starts e-stopped."""
-        deadline = time.monotonic() + timeout_s
-        while not self.connected:
-            if time.monotonic() > deadline:
-                return False
-            self._stop.wait(0.01)
-        return True
-
-    def close(self) -> None:
+    def stop(self) -> None:
+        """Stop reconnecting and close the link."""
         self._stop.set()
-        self._connector.join(timeout=2.0)
+        if self._connector.is_alive():
+            self._connector.join(timeout=2.0)
         if self._link is not None:
             self._link.close()
 

@@ -221,13 +221,17 @@ def create_app(config: ConsoleConfig) -> FastAPI:
             robot = SimulatedRobot(config.params)
         else:
             robot = BridgeBackend(config.params, config.robot, control_period_s=1 / config.tick_hz)
-            if not await asyncio.to_thread(robot.wait_connected, ROBOT_CONNECT_TIMEOUT_S):
-                log.warning(
-                    "robot at %s did not answer in %.0f s: the console starts e-stopped "
-                    "(link_lost) and connects when it does",
-                    config.robot,
-                    ROBOT_CONNECT_TIMEOUT_S,
-                )
+        robot.start()
+        deadline = time.monotonic() + ROBOT_CONNECT_TIMEOUT_S
+        while not robot.connected and time.monotonic() < deadline:
+            await asyncio.sleep(0.01)
+        if not robot.connected:
+            log.warning(
+                "robot at %s did not answer in %.1f s: the console starts e-stopped "
+                "(link_lost) and connects when it does",
+                config.robot,
+                ROBOT_CONNECT_TIMEOUT_S,
+            )
         gate = SafetyGate(config.params, MotionLimits())
         ring = TelemetryRing(capacity=int(10 * config.tick_hz))
         loop = RobotLoop(robot, gate, ring, tick_hz=config.tick_hz)
@@ -244,8 +248,7 @@ def create_app(config: ConsoleConfig) -> FastAPI:
                 recorder.stop()
             loop.stop()
             scene.stop()
-            if isinstance(robot, BridgeBackend):
-                robot.close()
+            robot.stop()
 
     app = FastAPI(
         title="Spar console",
@@ -291,8 +294,7 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         return {
             "status": status,
             "robot": console.config.robot,
-            "connected": console.loop.running
-            and (not isinstance(console.loop.robot, BridgeBackend) or console.loop.robot.connected),
+            "connected": console.loop.running and console.loop.robot.connected,
             "tick_hz": console.config.tick_hz,
             "uptime_s": time.monotonic() - console.loop.started_s,
         }

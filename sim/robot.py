@@ -213,6 +213,17 @@ class SimulatedRobot:
             self._state.cable_setpoint_m = self._state.cable_command_m.copy()
         self._state.cable_target_m = lengths.copy()
 
+    def start(self) -> None:
+        """The robot loop begins: nothing to connect in process."""
+
+    def stop(self) -> None:
+        """The robot loop ended: nothing to close in process."""
+
+    @property
+    def connected(self) -> bool:
+        """Always: the simulated robot is in this process."""
+        return True
+
     def on_estop(self) -> None:
         """The console latched its e-stop: the simulated amplifiers stay on and hold."""
 

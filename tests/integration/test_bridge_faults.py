@@ -140,6 +140,7 @@ def test_a_console_stall_is_not_a_lost_link() -> None:
     (``FEEDBACK_TIMEOUT_S``); here the reader is held off by taking the lock it updates under."""
     emulator = Emulator(port=0).start()
     backend = BridgeBackend(thesis(), f"tcp://127.0.0.1:{emulator.port}")
+    backend.start()
     try:
         deadline = time.monotonic() + 5.0
         while "link_lost" in backend.sample()["faults"] and time.monotonic() < deadline:
@@ -159,5 +160,5 @@ def test_a_console_stall_is_not_a_lost_link() -> None:
         backend.step()
         assert "link_lost" not in backend.sample()["faults"]
     finally:
-        backend.close()
+        backend.stop()
         emulator.stop()

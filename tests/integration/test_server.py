@@ -289,7 +289,8 @@ def test_teleop_lease_setpoint_and_deadman(console: RunningConsole, api: httpx.C
         alice.send(json.dumps({"type": "estop"}))
         reply = json.loads(alice.recv(timeout=5))
         assert (reply["type"], reply["to"]) == ("ack", "estop")
-    state = wait_for_state(api, lambda s: s["estop"])
+    # the server releases the lease when it sees alice's socket close, a moment after the e-stop
+    state = wait_for_state(api, lambda s: s["estop"] and s["lease_holder"] is None)
     assert state["estop"] is True
     assert state["lease_holder"] is None  # released when alice disconnected
 
