@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from sim.compliance import ComplianceMap, compliance_map
+from sim.effectiveness import SPINE_CONSTANT_RATIO, EffectivenessMap, effectiveness_map
 from sim.kinematics import (
     cable_lengths,
     endpoint_from_cable_lengths,
@@ -28,21 +30,30 @@ from sim.units import LBF_N
 from sim.workspace import check_workspace
 
 if TYPE_CHECKING:  # the simulated robot (numba kernels) loads only for the topics that run it
+    from sim.chapter10 import FrequencyResponses, LinearStep, Robot, Sweep
     from sim.power import PowerRun, PowerSaving
     from sim.step_response import StepResponse
 
 __all__ = [
+    "chapter10_document",
+    "compliance_document",
     "kinematics_document",
     "loop_document",
     "modes_document",
+    "power_document",
     "power_saving_document",
+    "render_chapter10",
+    "render_compliance",
     "render_kinematics",
     "render_loop",
     "render_modes",
+    "render_power",
     "render_power_saving",
+    "render_serial_modes",
     "render_statics",
     "render_step",
     "render_workspace",
+    "serial_modes_document",
     "statics_document",
     "step_document",
     "workspace_document",
@@ -367,4 +378,239 @@ def render_power_saving(document: Document) -> str:
         f"{'all (time-weighted)':22s}{total['passive_w']:10.2f}{total['active_minimum_w']:12.2f}"
         f"{100 * total['saving']:8.0f}%"
     )
+    return "\n".join(lines)
+
+
+def _grid_rows(values: npt.ArrayLike) -> Any:
+    """An array as nested lists of floats, ``None`` (JSON ``null``) where a value is not finite."""
+    array = np.asarray(values, dtype=float)
+    if array.ndim == 0:
+        return _finite_or_none(float(array))
+    return [_grid_rows(row) for row in array]
+
+
+def _principal_document(values: npt.ArrayLike, vectors: npt.ArrayLike) -> Document:
+    # Eigenvectors are the columns of ``vectors``; JSON lists each as one [x, y, z].
+    return {
+        "lc_eigenvalues": _grid_rows(values),
+        "directions": _grid_rows(np.swapaxes(np.asarray(vectors), -1, -2)),
+    }
+
+
+def power_document(
+    params: RobotParams,
+    *,
+    spine_length_m: npt.ArrayLike,
+    spine_angle_rad: npt.ArrayLike,
+    base_angle_rad: float = 0.0,
+    spine_constant_ratio: float = SPINE_CONSTANT_RATIO,
+) -> tuple[Document, EffectivenessMap]:
+    """Power effectiveness of the link and cable cases on a spine length × angle grid (eqs
+    8.7–8.12, fig 8.1; zero gravity), and the map it came from. Grids are [length][angle]."""
+    grid = effectiveness_map(
+        params,
+        spine_length_m=spine_length_m,
+        spine_angle_rad=spine_angle_rad,
+        base_angle_rad=base_angle_rad,
+        spine_constant_ratio=spine_constant_ratio,
+    )
+    principal = _principal_document(grid.axes.values, grid.axes.vectors)
+    principal["effectiveness"] = _grid_rows(1.0 / np.sqrt(grid.axes.values))
+    document: Document = {
+        "spine_length_m": _floats(grid.spine_length_m),
+        "spine_angle_rad": _floats(grid.spine_angle_rad),
+        "base_angle_rad": grid.base_angle_rad,
+        "gravity": False,
+        "spine_constant_ratio": grid.spine_constant_ratio,
+        "link": {key: _grid_rows(values) for key, values in grid.link.items()},
+        "cable": {key: _grid_rows(values) for key, values in grid.cable.items()},
+        "spine_force_ratio": {
+            key: _grid_rows(values) for key, values in grid.spine_force_ratio.items()
+        },
+        "principal": principal,
+        "spine_power_ratio": _grid_rows(grid.spine_power_ratio),
+    }
+    return document, grid
+
+
+def _grid_table(document: Document, header: str, columns: list[list[list[Any]]]) -> list[str]:
+    lines = [header]
+    for i, length in enumerate(document["spine_length_m"]):
+        for j, angle in enumerate(document["spine_angle_rad"]):
+            cells = "".join(f"{_fmt(column[i][j], 3):>8}" for column in columns)
+            lines.append(f"{length:7.3f} {math.degrees(angle):5.0f}° {cells}")
+    return lines
+
+
+def render_power(document: Document) -> str:
+    """One row per grid pose: link and cable effectiveness by direction, and eq 8.12's ratio."""
+    keys = ("+radial", "-radial", "+beta", "-beta", "+alpha", "-alpha")
+    names = {"radial": "R", "beta": "β", "alpha": "α"}
+    header = (
+        "  R [m]     β "
+        + "".join(f"{'link ' + names[k]:>8}" for k in ("radial", "beta", "alpha"))
+        + "".join(f"{'cbl ' + k[0] + names[k[1:]]:>8}" for k in keys)
+        + f"{'Pt/Fs²':>8}"
+    )
+    columns = [document["link"][f"+{k}"] for k in ("radial", "beta", "alpha")]
+    columns += [document["cable"][k] for k in keys] + [document["spine_power_ratio"]]
+    title = (
+        "power effectiveness |Fe|/(Kw·√P) (eqs 8.7, 8.9), zero gravity, base angle "
+        f"{math.degrees(document['base_angle_rad']):g}°\n"
+        "cbl: cable case, minimum-force active spine with Ks/Km = "
+        f"{document['spine_constant_ratio']:.4g}; Pt/Fs²: eq 8.12's Pt·Km²/Fs², no load"
+    )
+    return "\n".join([title, *_grid_table(document, header, columns)])
+
+
+def compliance_document(
+    params: RobotParams,
+    *,
+    spine_length_m: npt.ArrayLike,
+    spine_angle_rad: npt.ArrayLike,
+    base_angle_rad: float = 0.0,
+) -> tuple[Document, ComplianceMap]:
+    """Relative endpoint compliance on a spine length × angle grid (eq 8.17, figs 8.2–8.3), and
+    the map it came from. Grids are [length][angle]."""
+    grid = compliance_map(
+        params,
+        spine_length_m=spine_length_m,
+        spine_angle_rad=spine_angle_rad,
+        base_angle_rad=base_angle_rad,
+    )
+    document: Document = {
+        "spine_length_m": _floats(grid.spine_length_m),
+        "spine_angle_rad": _floats(grid.spine_angle_rad),
+        "base_angle_rad": grid.base_angle_rad,
+        "directional": {key: _grid_rows(values) for key, values in grid.directional.items()},
+        "principal": _principal_document(grid.axes.values, grid.axes.vectors),
+    }
+    return document, grid
+
+
+def render_compliance(document: Document) -> str:
+    """One row per grid pose: compliance along i_R, i_β, i_α and LC's eigenvalues."""
+    header = "  R [m]     β " + "".join(
+        f"{name:>8}" for name in ("radial", "β", "α", "eig 1", "eig 2", "eig 3")
+    )
+    eig = np.asarray(document["principal"]["lc_eigenvalues"], dtype=float)
+    columns = [document["directional"][k] for k in ("radial", "beta", "alpha")]
+    columns += [eig[..., k].tolist() for k in range(3)]
+    title = (
+        "relative endpoint compliance Ka·δx/F (eq 8.17; stiffness is its inverse), base angle "
+        f"{math.degrees(document['base_angle_rad']):g}°"
+    )
+    return "\n".join([title, *_grid_table(document, header, columns)])
+
+
+def serial_modes_document(
+    params: RobotParams, spine_lengths_m: list[float], *, load_kg: float = 0.0
+) -> list[Document]:
+    """The equivalent serial robot's closed-loop modes (ch 9, Appendix 9.4, Table 9.3) beside
+    the parallel robot's, at each spine length; Table 9.3's values where it has the length."""
+    from sim.serial import TABLE_9_3_HZ, serial_modes
+    from sim.units import inch
+
+    documents = []
+    for length in spine_lengths_m:
+        serial = serial_modes(params, length, load_kg=load_kg)
+        parallel = parallel_modes(params, length, load_kg=load_kg)
+        table = next(
+            (hz for r_in, hz in TABLE_9_3_HZ.items() if abs(inch(r_in) - length) < 1e-6), None
+        )
+        documents.append(
+            {
+                "spine_length_m": length,
+                "load_kg": load_kg,
+                "serial_hz": [m.frequency_hz for m in serial],
+                "serial_damping": [m.damping_ratio for m in serial],
+                "serial_shapes": [m.shape for m in serial],
+                "parallel_hz": [m.frequency_hz for m in parallel],
+                "table_9_3_hz": list(table) if table is not None and load_kg == 0.0 else None,
+            }
+        )
+    return documents
+
+
+def render_serial_modes(documents: list[Document]) -> str:
+    lines = ["R [m]    serial modes [Hz] (damping)       parallel [Hz]    Table 9.3 [Hz]"]
+    for doc in documents:
+        serial = "  ".join(
+            f"{f:6.2f} ({z:.3f})"
+            for f, z in zip(doc["serial_hz"], doc["serial_damping"], strict=True)
+        )
+        parallel = " ".join(f"{f:5.2f}" for f in doc["parallel_hz"][:2])
+        table = doc["table_9_3_hz"]
+        thesis = " ".join(f"{f:4.1f}" for f in table) if table else "—"
+        lines.append(f"{doc['spine_length_m']:6.3f}   {serial:32s}  {parallel:15s}  {thesis}")
+    return "\n".join(lines)
+
+
+def _step_summary(step: LinearStep) -> Document:
+    return {
+        "robot": step.robot,
+        "load_kg": step.load_kg,
+        "step_rad": step.step_rad,
+        "endpoint_magnitude": step.endpoint_magnitude,
+        "base_magnitude": step.base_magnitude,
+    }
+
+
+def _sweep_document(sweep: Sweep) -> Document:
+    def cases(table: dict[tuple[Robot, bool], tuple[float, ...]]) -> Document:
+        return {
+            f"{robot}_{'loaded' if loaded else 'unloaded'}": list(series)
+            for (robot, loaded), series in table.items()
+        }
+
+    return {
+        "parameter": sweep.parameter,
+        "values": list(sweep.values),
+        "endpoint_magnitude": cases(sweep.endpoint_magnitude),
+        "base_magnitude": cases(sweep.base_magnitude),
+    }
+
+
+def _frequency_document(fr: FrequencyResponses) -> Document:
+    return {
+        "robot": fr.robot,
+        "load_kg": fr.load_kg,
+        "actuator_loop_peak": float(fr.reference_to_actuator.max()),
+        "endpoint_peak": float(fr.reference_to_endpoint.max()),
+        "endpoint_peak_rad_s": float(fr.omega_rad_s[int(np.argmax(fr.reference_to_endpoint))]),
+    }
+
+
+def chapter10_document(
+    nominal: list[LinearStep], sweeps: list[Sweep], frequency: list[FrequencyResponses]
+) -> Document:
+    """Chapter 10's comparison: the nominal 70 in steps (both robots, unloaded and 2 lbm), the
+    three studies of figs 10.6–10.11, and the peaks of the frequency responses (figs 10.4/10.5).
+    Magnitudes are fractions of the step (ch 10 "Measurement Definitions")."""
+    return {
+        "spine_length_m": nominal[0].spine_length_m,
+        "steps": [_step_summary(step) for step in nominal],
+        "sweeps": [_sweep_document(sweep) for sweep in sweeps],
+        "frequency_responses": [_frequency_document(fr) for fr in frequency],
+    }
+
+
+def render_chapter10(document: Document) -> str:
+    lines = [f"steps at R = {document['spine_length_m']:.3f} m (fraction of the step)"]
+    lines.append("robot     load [kg]  endpoint  base")
+    for step in document["steps"]:
+        lines.append(
+            f"{step['robot']:9s} {step['load_kg']:8.3f}   {step['endpoint_magnitude']:7.3f}"
+            f"  {step['base_magnitude']:6.3f}"
+        )
+    for sweep in document["sweeps"]:
+        lines.append(f"endpoint magnitude against {sweep['parameter']}: {sweep['values']}")
+        for case, series in sweep["endpoint_magnitude"].items():
+            lines.append(f"  {case:18s} " + " ".join(f"{v:6.3f}" for v in series))
+    lines.append("frequency responses: peak |L/Lref|, peak |θ1e/θref| at ω")
+    for fr in document["frequency_responses"]:
+        lines.append(
+            f"  {fr['robot']:9s} {fr['load_kg']:6.3f} kg  {fr['actuator_loop_peak']:.3f}"
+            f"  {fr['endpoint_peak']:6.2f} at {fr['endpoint_peak_rad_s']:.1f} rad/s"
+        )
     return "\n".join(lines)

@@ -18,23 +18,32 @@ from typing import Any, NoReturn
 import numpy as np
 
 from server.analyses import (
+    chapter10_document,
+    compliance_document,
     kinematics_document,
     loop_document,
     modes_document,
+    power_document,
     power_saving_document,
+    render_chapter10,
+    render_compliance,
     render_kinematics,
     render_loop,
     render_modes,
+    render_power,
     render_power_saving,
+    render_serial_modes,
     render_statics,
     render_step,
     render_workspace,
+    serial_modes_document,
     statics_document,
     step_document,
     workspace_document,
 )
 from server.config_file import ConfigError, load_robot_params
-from sim.kinematics import KinematicsError
+from sim.effectiveness import SPINE_CONSTANT_RATIO, THREE_MOTOR_SPINE_RATIO
+from sim.kinematics import FloatArray, KinematicsError
 from sim.params import ParameterError, RobotParams
 from sim.statics import LoadCase
 from sim.units import foot, inch
@@ -83,6 +92,32 @@ def _load_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--no-gravity", action="store_true", help="weightless (space) case")
     parser.add_argument("--no-counterbalance", action="store_true", help="remove the counterweight")
+
+
+def _figure8_grid_options(parser: argparse.ArgumentParser) -> None:
+    """The spine length × spine angle grid of figs 8.1–8.3."""
+    parser.add_argument(
+        "--spine-length-m",
+        nargs=2,
+        type=float,
+        default=(inch(20.0), inch(80.0)),
+        metavar=("MIN", "MAX"),
+        help="spine length range (default 20–80 in, as figs 8.1–8.3)",
+    )
+    parser.add_argument(
+        "--lengths", type=int, default=7, metavar="N", help="spine lengths on the grid (7)"
+    )
+    parser.add_argument(
+        "--angles", type=int, default=7, metavar="N", help="spine angles, 0 to the limit (7)"
+    )
+    parser.add_argument(
+        "--base-angle-rad",
+        type=float,
+        default=0.0,
+        metavar="A",
+        help="base angle of the grid's vertical plane (default 0, as the figures)",
+    )
+    parser.add_argument("--plot", type=Path, metavar="FILE.png", help="write a figure")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -170,6 +205,40 @@ def build_parser() -> argparse.ArgumentParser:
     modes.add_argument("--load-kg", type=float, default=0.0, metavar="M", help="endpoint load")
     modes.add_argument("--plot", type=Path, metavar="FILE.png", help="write the mode shapes")
 
+    serial_modes = topics.add_parser(
+        "serial-modes",
+        parents=[common],
+        help="modes of the equivalent serial robot (Appendix 9.4, eq 9.15, Table 9.3)",
+        description="The serial robot's closed-loop modes and shapes beside the parallel's (SI).",
+    )
+    serial_modes.add_argument(
+        "--spine-length-m",
+        nargs="+",
+        type=float,
+        default=[inch(60.0), inch(70.0), inch(80.0)],
+        metavar="R",
+        help="spine lengths (default 60, 70, 80 in as Table 9.3)",
+    )
+    serial_modes.add_argument(
+        "--load-kg", type=float, default=0.0, metavar="M", help="endpoint load"
+    )
+    serial_modes.add_argument("--plot", type=Path, metavar="FILE.png", help="write the shapes")
+
+    chapter10 = topics.add_parser(
+        "chapter10",
+        parents=[common],
+        help="parallel against serial: steps, Ka/Kr/length studies, frequency responses "
+        "(figs 10.4–10.11)",
+        description="Chapter 10's comparison on the linear models: 1 in cable steps through "
+        "the prefilter, unloaded and with 2 lbm.",
+    )
+    chapter10.add_argument(
+        "--plot", type=Path, metavar="FILE.png", help="write the steps and studies"
+    )
+    chapter10.add_argument(
+        "--frequency-plot", type=Path, metavar="FILE.png", help="write figs 10.4/10.5"
+    )
+
     loop = topics.add_parser(
         "loop",
         parents=[common],
@@ -199,15 +268,53 @@ def build_parser() -> argparse.ArgumentParser:
     step.add_argument("--duration-s", type=float, default=2.0, metavar="T")
     step.add_argument("--plot", type=Path, metavar="FILE.png", help="write the time series")
 
-    power = topics.add_parser(
+    saving = topics.add_parser(
         "power-saving",
         parents=[common],
         help="minimum-force active spine vs 25 lbf passive spine on the chapter 7 paths",
         description="Mean winding loss of all drives (eqs 8.2–8.4) on each trajectory.",
     )
-    power.add_argument("--load-kg", type=float, default=0.0, metavar="M", help="endpoint load")
-    power.add_argument(
+    saving.add_argument("--load-kg", type=float, default=0.0, metavar="M", help="endpoint load")
+    saving.add_argument(
         "--trajectory", action="append", default=None, metavar="NAME", help="only these paths"
+    )
+
+    power = topics.add_parser(
+        "power",
+        parents=[common],
+        help="power effectiveness of the link and cable cases over the workspace (fig 8.1)",
+        description="Force per √W of winding loss over the best the winches could do (eqs "
+        "8.7, 8.9), link case and minimum-force active spine, zero gravity; eq 8.12's ratio.",
+    )
+    _figure8_grid_options(power)
+    power.add_argument(
+        "--spine-constant-ratio",
+        type=float,
+        default=SPINE_CONSTANT_RATIO,
+        metavar="K",
+        help=f"Ks/Km of eq 8.9 (default {SPINE_CONSTANT_RATIO:g}, the thesis'; eq 8.12's "
+        f"three-motor spine is {THREE_MOTOR_SPINE_RATIO:.4g})",
+    )
+
+    compliance = topics.add_parser(
+        "compliance",
+        parents=[common],
+        help="relative endpoint compliance over the workspace (eq 8.17, figs 8.2–8.3)",
+        description="Ka·deflection/force along i_R, i_β, i_α and LC's principal values.",
+    )
+    _figure8_grid_options(compliance)
+
+    report = commands.add_parser(
+        "report",
+        parents=[common],
+        help="re-run every thesis analysis into one HTML page, each beside the thesis' value",
+        description="Write DIR/index.html (and its PNG figures): every analysis of the thesis "
+        "for the loaded robot, each result marked matched or not against the thesis. Progress "
+        "goes to stderr; stdout gets one line (with --json, one summary document). Exit code 1 "
+        "if an analysis failed (the page says which).",
+    )
+    report.add_argument(
+        "--out", type=Path, required=True, metavar="DIR", help="directory (created if missing)"
     )
 
     serve = commands.add_parser(
@@ -377,6 +484,46 @@ def _run_modes(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]
     return documents, render_modes(documents)
 
 
+def _run_serial_modes(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    lengths = _checked_lengths(args.spine_length_m, params)
+    documents = serial_modes_document(params, lengths, load_kg=_checked_load(args.load_kg))
+    if args.plot is not None:
+        from server.plots import plot_serial_mode_shapes
+
+        plot_serial_mode_shapes(
+            documents, args.plot, title=f"{params.name}: equivalent serial robot's modes"
+        )
+    return documents, render_serial_modes(documents)
+
+
+def _run_chapter10(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    from sim.chapter10 import (
+        LOADED_KG,
+        Robot,
+        chapter10_sweeps,
+        frequency_responses,
+        linear_step,
+    )
+
+    robots: tuple[Robot, ...] = ("parallel", "serial")
+    cases = [(robot, load) for robot in robots for load in (0.0, LOADED_KG)]
+    nominal = [linear_step(params, robot=robot, load_kg=load) for robot, load in cases]
+    sweeps = chapter10_sweeps(params)
+    frequency = [frequency_responses(params, robot=robot, load_kg=load) for robot, load in cases]
+    if args.plot is not None:
+        from server.plots import plot_chapter10
+
+        plot_chapter10(nominal, sweeps, args.plot, title=f"{params.name}: parallel vs serial")
+    if args.frequency_plot is not None:
+        from server.plots import plot_frequency_responses
+
+        plot_frequency_responses(
+            frequency, args.frequency_plot, title=f"{params.name}: frequency responses at 70 in"
+        )
+    document = chapter10_document(nominal, sweeps, frequency)
+    return document, render_chapter10(document)
+
+
 def _run_loop(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
     document = loop_document(params)
     if args.plot is not None:
@@ -433,14 +580,64 @@ def _run_power_saving(params: RobotParams, args: argparse.Namespace) -> tuple[An
     return document, render_power_saving(document)
 
 
+def _figure8_grid(
+    params: RobotParams, args: argparse.Namespace
+) -> tuple[FloatArray, FloatArray, float]:
+    low, high = args.spine_length_m
+    if not (0.0 < low < high) or not math.isfinite(high):
+        raise _UserError("--spine-length-m needs 0 < MIN < MAX")
+    if not (2 <= args.lengths <= 200 and 2 <= args.angles <= 200):
+        raise _UserError("--lengths and --angles must each be between 2 and 200")
+    if not math.isfinite(args.base_angle_rad):
+        raise _UserError("--base-angle-rad must be a finite number of radians")
+    lengths = np.linspace(low, high, args.lengths)
+    angles = np.linspace(0.0, params.geometry.spine_angle_max_rad, args.angles)
+    return lengths, angles, float(args.base_angle_rad)
+
+
+def _run_power(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    lengths, angles, base = _figure8_grid(params, args)
+    ratio = args.spine_constant_ratio
+    if not (ratio > 0.0 and math.isfinite(ratio)):
+        raise _UserError(f"--spine-constant-ratio {ratio:g}: Ks/Km must be > 0")
+    document, grid = power_document(
+        params,
+        spine_length_m=lengths,
+        spine_angle_rad=angles,
+        base_angle_rad=base,
+        spine_constant_ratio=ratio,
+    )
+    if args.plot is not None:
+        from server.plots import plot_power_effectiveness
+
+        plot_power_effectiveness(grid, args.plot, title=f"{params.name}: power effectiveness")
+    return document, render_power(document)
+
+
+def _run_compliance(params: RobotParams, args: argparse.Namespace) -> tuple[Any, str]:
+    lengths, angles, base = _figure8_grid(params, args)
+    document, grid = compliance_document(
+        params, spine_length_m=lengths, spine_angle_rad=angles, base_angle_rad=base
+    )
+    if args.plot is not None:
+        from server.plots import plot_compliance
+
+        plot_compliance(grid, args.plot, title=f"{params.name}: relative endpoint compliance")
+    return document, render_compliance(document)
+
+
 _TOPICS = {
     "kinematics": _run_kinematics,
     "statics": _run_statics,
     "workspace": _run_workspace,
     "modes": _run_modes,
+    "serial-modes": _run_serial_modes,
+    "chapter10": _run_chapter10,
     "loop": _run_loop,
     "step": _run_step,
     "power-saving": _run_power_saving,
+    "power": _run_power,
+    "compliance": _run_compliance,
 }
 
 
@@ -464,6 +661,43 @@ def _serve(args: argparse.Namespace) -> int:
     except (ServeError, ConfigError, ParameterError) as exc:
         print(f"spar: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
+
+
+def _report(args: argparse.Namespace) -> int:
+    """``spar report``: run the report's sections (progress on stderr), print where it is."""
+    from server.config_file import load_robot_config
+    from server.report import write_report
+
+    out: Path = args.out
+    if out.exists() and not out.is_dir():
+        print(
+            f"spar: error: --out {out}: is a file, not a directory (give a directory; it is "
+            "created if missing)",
+            file=sys.stderr,
+        )
+        return EXIT_USAGE
+    try:
+        config = load_robot_config(args.config, args.set)
+        report = write_report(config, out, progress=True)
+    except (ConfigError, ParameterError, OSError) as exc:
+        print(f"spar: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    for title in report.failed:
+        print(f"spar: report section {title!r} failed; the page says why", file=sys.stderr)
+    checks = report.checks
+    if args.json:
+        summary = {
+            "index": str(report.index),
+            "checks": len(checks),
+            "matched": sum(c.matched for c in checks),
+            "not_matched": [c.statement for c in checks if not c.matched],
+            "failed_sections": report.failed,
+            "runtime_s": report.runtime_s,
+        }
+        print(json.dumps(summary, allow_nan=False))
+    else:
+        print(f"Spar report: {report.index}")
+    return 1 if report.failed else 0
 
 
 def _emulate(args: argparse.Namespace) -> int:
@@ -530,6 +764,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.command == "serve":
         return _serve(args)
+    if args.command == "report":
+        return _report(args)
     if args.command == "emulate":
         return _emulate(args)
     if args.command == "capture":

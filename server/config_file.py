@@ -19,12 +19,19 @@ from __future__ import annotations
 
 import tomllib
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from sim.params import RobotParams, with_overrides
 from sim.presets import preset
 
-__all__ = ["ConfigError", "load_robot_params", "parse_set_option"]
+__all__ = [
+    "ConfigError",
+    "RobotConfig",
+    "load_robot_config",
+    "load_robot_params",
+    "parse_set_option",
+]
 
 
 class ConfigError(ValueError):
@@ -62,9 +69,26 @@ def _flatten(document: dict[str, object], source: str) -> tuple[str, dict[str, o
     return preset_name, overrides
 
 
+@dataclass(frozen=True, kw_only=True)
+class RobotConfig:
+    """A loaded robot and where its parameters came from."""
+
+    params: RobotParams
+    preset_name: str
+    """The preset the overrides apply to."""
+    config_path: Path | None
+    overrides: dict[str, object]
+    """Dotted key → value as given: the file's, then each ``--set`` (a later one wins)."""
+
+
 def load_robot_params(config_path: Path | None = None, sets: Sequence[str] = ()) -> RobotParams:
     """The robot's parameters: the file's preset (default ``thesis``), then the file's overrides,
     then each ``--set``. Raises :class:`ConfigError` or :class:`sim.params.ParameterError`."""
+    return load_robot_config(config_path, sets).params
+
+
+def load_robot_config(config_path: Path | None = None, sets: Sequence[str] = ()) -> RobotConfig:
+    """As :func:`load_robot_params`, keeping the preset's name and the overrides."""
     preset_name = "thesis"
     overrides: dict[str, object] = {}
     if config_path is not None:
@@ -79,4 +103,9 @@ def load_robot_params(config_path: Path | None = None, sets: Sequence[str] = ())
     for option in sets:
         key, value = parse_set_option(option)
         overrides[key] = value
-    return with_overrides(preset(preset_name), overrides)
+    return RobotConfig(
+        params=with_overrides(preset(preset_name), overrides),
+        preset_name=preset_name,
+        config_path=config_path,
+        overrides=overrides,
+    )

@@ -24,18 +24,41 @@ from sim.modes import parallel_modes
 from sim.params import RobotParams
 from sim.units import inch
 
-__all__ = ["TABLE_9_1_HZ", "TABLE_9_2_HZ", "StructureFit", "fit_structure"]
+__all__ = [
+    "MODE1_AXIAL_SHARE_MAX",
+    "MODE1_ENDPOINT_SHARE",
+    "NODE_SHARE_MAX",
+    "TABLE_9_1_HZ",
+    "TABLE_9_1_TOLERANCE",
+    "TABLE_9_2_HZ",
+    "TABLE_9_2_TOLERANCE",
+    "StructureFit",
+    "fit_structure",
+]
 
 TABLE_9_2_HZ = {60.0: (3.2, 10.0), 70.0: (2.7, 9.5), 80.0: (2.4, 7.3)}
 """Table 9.2, analytic parallel modal frequencies (spine length in → mode 1, mode 2 Hz)."""
+TABLE_9_2_TOLERANCE = 0.15
+"""Relative tolerance on Table 9.2 (the issue's ±15%)."""
 TABLE_9_1_HZ = {60.0: (4.4, 16.6), 70.0: (3.4, 11.6), 80.0: (2.6, 7.1)}
 """Table 9.1, experimental parallel modal frequencies."""
+TABLE_9_1_TOLERANCE = 0.25
+"""Relative tolerance on Table 9.1 against an analytic model. Ch 9: the analytic modes (Table
+9.2) and "the measured modes of table 9.1 show a good correlation especially for the a spine
+length of 80 inches"; Table 9.2 is within 21% of Table 9.1 at 70 and 80 in and 27–40% below it
+at 60 in, so ±25% is where the thesis' own "good correlation" lies."""
 
 MODE1_ENDPOINT_SHARE = 1.0 / 3.0
+"""Largest |θ1e/θ1| in mode 1 counted as "a node at the endpoint" at 70 in (the fit's bound)."""
+NODE_SHARE_MAX = 0.5
+"""Largest θ1e/θ1 in mode 1 that still reads as the endpoint "near a node" (fig 9.4) at the
+lengths the fit does not bound."""
+MODE1_AXIAL_SHARE_MAX = 0.01
+"""Largest spine-length amplitude |R| in mode 1 (shapes scaled to a largest component of 1): the
+cables hold the endpoint, so the spine hardly changes length."""
 
 _SHAPE_WEIGHT = 10.0
 """The shape is a bound, not a target: a large weight makes the fit keep it."""
-"""Largest |θ1e/θ1| in mode 1 counted as "a node at the endpoint"."""
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -170,13 +170,22 @@ class LinearModel:
     rod_stiffness_n_m_rad: float
 
 
-def linear_model(params: RobotParams, spine_length_m: float, load_kg: float = 0.0) -> LinearModel:
-    """Appendix 9.3's matrices for a vertical spine of length R with a load."""
+def linear_model(
+    params: RobotParams,
+    spine_length_m: float,
+    load_kg: float = 0.0,
+    *,
+    actuator_stiffness_scale: float = 1.0,
+    rod_stiffness_scale: float = 1.0,
+) -> LinearModel:
+    """Appendix 9.3's matrices for a vertical spine of length R with a load.
+
+    The scales multiply Ka and Kr (and with them Ba and Br): chapter 10's stiffness studies."""
     r = spine_length_m
     rb = params.geometry.base_radius_m
     length = math.hypot(r, rb)
-    ka = float(cable_drive_stiffness(params, length))
-    kr = rod_bending_stiffness(params, r)
+    ka = actuator_stiffness_scale * float(cable_drive_stiffness(params, length))
+    kr = rod_stiffness_scale * rod_bending_stiffness(params, r)
     inertia = spine_inertia(params, r, load_kg)
 
     def springs(a: float, b: float) -> FloatArray:

@@ -16,8 +16,49 @@ import numpy as np
 
 from sim.flexible import cable_position_gain, cable_rate_gain
 from sim.params import RobotParams
+from sim.units import INCH_M, LBF_N
 
-__all__ = ["LoopAnalysis", "analyze_loops", "open_loop"]
+__all__ = [
+    "APPENDIX_6_1_GAIN_TOLERANCE",
+    "APPENDIX_6_1_POSITION_GAIN_N_M",
+    "APPENDIX_6_1_RATE_GAIN_N_S_M",
+    "LOOP_TOLERANCE",
+    "PD_CLOSED_LOOP_POLES_RAD_S",
+    "PD_CROSSOVER_RAD_S",
+    "PD_PHASE_MARGIN_DEG",
+    "PREFILTER_HZ",
+    "PROPORTIONAL_DAMPING",
+    "PROPORTIONAL_POLE_RAD_S",
+    "LoopAnalysis",
+    "analyze_loops",
+    "open_loop",
+]
+
+# The thesis' chapter 6 figures, as tests/reference/test_chapter6_loops.py and ``spar report``
+# compare them.
+
+LOOP_TOLERANCE = 0.10
+"""Relative tolerance on the chapter 6 loop figures (the issue's ±10% for figs 6.3, 6.5, 6.6:
+values read off Bode plots and a root locus, or printed to two figures)."""
+APPENDIX_6_1_POSITION_GAIN_N_M = 3328.0 * LBF_N / INCH_M
+"""Appendix 6.1: Kps = Kol·Klv = 3328 lbf/in."""
+APPENDIX_6_1_RATE_GAIN_N_S_M = 80.0 * LBF_N / INCH_M
+"""Appendix 6.1: the PD loop's rate gain Kol·Kfv = K03·Kv·Ksa·Kf = 80 lbf/(in/s) (the
+appendix's Kvs = 177 uses K02 for K03; see ``sim.flexible.cable_rate_gain``)."""
+APPENDIX_6_1_GAIN_TOLERANCE = 0.01
+"""The appendix rounds its gains to three figures."""
+PROPORTIONAL_POLE_RAD_S = 188.0
+"""Fig 6.3 / ch 6: at open-loop gain 1000 "wild underdamped poles at a 188 rad/sec"."""
+PROPORTIONAL_DAMPING = 0.04
+"""Fig 6.3: "... with a damping ratio of .04"."""
+PD_CROSSOVER_RAD_S = 44.0
+"""Fig 6.5: "crossover frequency and bandwidth of about 44 rad/s (7 hz)"."""
+PD_PHASE_MARGIN_DEG = 90.0
+"""Fig 6.5: "The system is overdamped with 90 degrees phase margin"."""
+PD_CLOSED_LOOP_POLES_RAD_S = (44.0, 790.0)
+"""Fig 6.6: "the closed loop bandwidth appears as two real poles at 44 r/s and 790 r/s"."""
+PREFILTER_HZ = 1.0
+"""Ch 6: "a single pole filter at 6.2 r/s (1hz)"."""
 
 
 def open_loop(params: RobotParams, *, rate_feedback: bool) -> ct.TransferFunction:

@@ -22,7 +22,7 @@ from sim.flexible import (
 )
 from sim.params import RobotParams
 
-__all__ = ["Mode", "parallel_modes"]
+__all__ = ["Mode", "oscillatory_modes", "parallel_modes"]
 
 _SAME_FREQUENCY = 1e-6
 """Relative gap below which two eigenfrequencies are the same (degenerate) mode."""
@@ -49,8 +49,14 @@ def parallel_modes(
         position_gain_n_m=cable_position_gain(params),
         rate_gain_n_s_m=cable_rate_gain(params) if rate_feedback else 0.0,
     )
+    return oscillatory_modes(a3, COORDINATES)
+
+
+def oscillatory_modes(a3: np.ndarray, coordinates: tuple[str, ...]) -> list[Mode]:
+    """The oscillatory modes of a closed loop with state (q̇, q), ascending in frequency; shapes
+    keyed by ``coordinates`` (the names of q), in the plane where θ1 swings."""
     values, vectors = np.linalg.eig(a3)
-    n = model.mass.shape[0]
+    n = len(coordinates)
     upper = values.imag > 1e-9 * np.abs(values)
     values, vectors = values[upper], vectors[n:, upper]
     order = np.argsort(np.abs(values))
@@ -68,25 +74,25 @@ def parallel_modes(
             Mode(
                 frequency_hz=float(abs(lam) / (2.0 * np.pi)),
                 damping_ratio=float(-lam.real / abs(lam)),
-                shape=_real_shape(_theta1_plane(vectors[:, twins])),
+                shape=_real_shape(_theta1_plane(vectors[:, twins], coordinates), coordinates),
             )
         )
         k += len(twins)
     return modes
 
 
-def _theta1_plane(vectors: np.ndarray) -> np.ndarray:
+def _theta1_plane(vectors: np.ndarray, coordinates: tuple[str, ...]) -> np.ndarray:
     """The combination of a degenerate pair of mode vectors that leaves θ2 and θ2e still."""
     if vectors.shape[1] == 1:
         return vectors[:, 0]
-    other_plane = vectors[[COORDINATES.index("theta2e"), COORDINATES.index("theta2")], :]
+    other_plane = vectors[[coordinates.index("theta2e"), coordinates.index("theta2")], :]
     _, _, vh = np.linalg.svd(other_plane)
     result: np.ndarray = vectors @ vh[-1].conj()
     return result
 
 
-def _real_shape(vector: np.ndarray) -> dict[str, float]:
+def _real_shape(vector: np.ndarray, coordinates: tuple[str, ...]) -> dict[str, float]:
     big = int(np.argmax(np.abs(vector)))
     rotated = vector * np.exp(-1j * np.angle(vector[big]))
     real = rotated.real / np.abs(rotated[big])
-    return {name: float(v) for name, v in zip(COORDINATES, real, strict=True)}
+    return {name: float(v) for name, v in zip(coordinates, real, strict=True)}

@@ -20,8 +20,37 @@ import numpy as np
 from sim.params import RobotParams
 from sim.robot import RobotSettings, SimulatedRobot
 from sim.trajectories import Trajectory
+from sim.units import lbm
 
-__all__ = ["PowerRun", "PowerSaving", "power_saving", "run_power", "winch_constant"]
+__all__ = [
+    "DESIGN_LOAD_POWER_TOLERANCE",
+    "DESIGN_LOAD_POWER_W",
+    "DESIGN_LOAD_TRAJECTORY",
+    "POWER_SAVING_CASES",
+    "TRACKING_ERROR_RATIO_MAX",
+    "PowerRun",
+    "PowerSaving",
+    "power_saving",
+    "run_power",
+    "winch_constant",
+]
+
+# Chapter 8 and conclusions 5 and 6, as tests/reference/test_chapter8_power.py and ``spar
+# report`` compare them.
+
+DESIGN_LOAD_POWER_W = 16.0
+"""Ch 8: "to move the 1 lbm design load around the test robot cable drives use about 16 watts"."""
+DESIGN_LOAD_TRAJECTORY = ("box_slow", lbm(1.0))
+"""The run the 16 W is read on: the loaded box at the slow speed (fig 7.10, "LOADED ML=1LBM SLOW
+.8 FT/S"), with the passive spine — the thesis gives the figure without its conditions."""
+DESIGN_LOAD_POWER_TOLERANCE = 0.25
+"""Relative tolerance on the 16 W: a figure given without its conditions."""
+POWER_SAVING_CASES = (("circle", 0.0), ("box_slow", lbm(1.0)), ("box_fast", lbm(1.0)))
+"""(trajectory, load kg) on which conclusions 5 and 6 are checked: the unloaded circle and the
+loaded boxes of chapter 7 (the longer spirals add run time, not cases)."""
+TRACKING_ERROR_RATIO_MAX = 1.5
+"""Conclusion 5: the active spine tracks "equal" to the passive one, read as an RMS endpoint
+error within 1.5× the passive's."""
 
 
 def winch_constant(params: RobotParams) -> float:

@@ -10,6 +10,7 @@ it holds every cable taut at every α.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,12 +19,82 @@ import numpy.typing as npt
 from sim.kinematics import FloatArray, endpoint_from_spherical
 from sim.params import RobotParams
 from sim.statics import LoadCase, cable_tensions, min_spine_force
+from sim.units import foot, inch, lbf
 
-__all__ = ["BASE_ANGLE_SAMPLES", "StaticsMap", "statics_map"]
+__all__ = [
+    "BALANCE_ROD_EXTENSION_M",
+    "BALANCE_TENSION_MAX_N",
+    "BASE_ANGLE_SAMPLES",
+    "COUNTERBALANCE_SPINE_FORCE_REDUCTION_N",
+    "COUNTERBALANCE_TENSION_REDUCTION_N",
+    "DESIGN_SPINE_FORCE_N",
+    "DESIGN_TENSION_N",
+    "FIGURE_4_ANGLES_RAD",
+    "FIGURE_4_LENGTHS_M",
+    "LOADED_DESIGN_REACH_M",
+    "PASSIVE_LOADED_REACH_M",
+    "PASSIVE_SPINE_FORCE_N",
+    "PRELIMINARY_MIN_SPINE_FORCE_N",
+    "PRELIMINARY_SPINE_ANGLE_RAD",
+    "PRELIMINARY_SPINE_LENGTH_RB",
+    "PRELIMINARY_TENSION_N",
+    "READ_OFF_PLOT",
+    "ZERO_G_FROM_LENGTH_M",
+    "ZERO_G_MAX_TENSION_N",
+    "StaticsMap",
+    "statics_map",
+]
 
 BASE_ANGLE_SAMPLES = 120
 """Base angles per circle (3° apart, so the tie-point directions and their opposites are on the
 grid); tensions vary smoothly with α, so the worst case is found to well under 1%."""
+
+# The thesis' chapter 4 "Results" (figs 4.2–4.6) and chapter 2 "Counterbalance", as the reference
+# tests (tests/reference/test_chapter4_statics.py) and ``spar report`` compare them.
+
+READ_OFF_PLOT = 0.25
+"""Relative tolerance on a value read off one of the thesis' plots (figs 4.2–4.6)."""
+FIGURE_4_LENGTHS_M = tuple(float(v) for v in np.linspace(foot(2.0), foot(8.0), 25))
+"""Figs 4.2–4.6: spine lengths 2–8 ft ("spine lengths to 8 feet"), every 3 in."""
+FIGURE_4_ANGLES_RAD = tuple(math.radians(float(d)) for d in range(0, 61, 5))
+"""Figs 4.2–4.6: "spine angles up to 60 degrees", every 5°."""
+BALANCE_ROD_EXTENSION_M = inch(20.0)
+"""Ch 4 "Results": "The spine is counterbalanced for no load at a 20 inch rod extension"."""
+BALANCE_TENSION_MAX_N = lbf(1.0)
+"""Item 1's minimum at the balance length, read as a tension close to zero: under 1 lbf."""
+COUNTERBALANCE_TENSION_REDUCTION_N = {"loaded": lbf(15.0), "unloaded": lbf(30.0)}
+"""Item 2: "For the minimum spine force cases at a spine angle of 60 degrees the tension
+reductions are approximately 15 lbf loaded and 30 lbf unloaded" (read at 8 ft)."""
+COUNTERBALANCE_SPINE_FORCE_REDUCTION_N = lbf(25.0)
+"""Item 3: "For both the loaded and unloaded case the difference is about 25 lbf"."""
+PASSIVE_SPINE_FORCE_N = lbf(25.0)
+"""Item 4: "A constant passive spine force of 25 lb will work over the entire work space for the
+unloaded case ..."."""
+PASSIVE_LOADED_REACH_M = foot(5.0)
+"""Item 4: "... and over all but extensions over 5 feet at 60 deg spine angle for the loaded
+case"."""
+DESIGN_TENSION_N = {"unloaded": lbf(10.0), "loaded": lbf(15.0)}
+"""Item 5: "The design cable tension will be 10 lb for the unloaded case and 15 lb for the loaded
+case"."""
+DESIGN_SPINE_FORCE_N = lbf(30.0)
+"""Item 5: "The design spine force is 30 lbf"."""
+LOADED_DESIGN_REACH_M = foot(6.0)
+"""Item 5's loaded figures are read over the workspace item 4 leaves the loaded robot: out to
+6 ft (the grid length past item 4's crossing at 60°). A reading, not a thesis number."""
+ZERO_G_MAX_TENSION_N = lbf(10.0)
+"""Item 6 (fig 4.6): "For a spine force of 25 lbf and spine lengths above 3 feet the maximum
+tensions are below 10 lbf for all spine angles"."""
+ZERO_G_FROM_LENGTH_M = foot(3.0)
+"""Item 6: "... spine lengths above 3 feet"."""
+PRELIMINARY_SPINE_LENGTH_RB = 8.0
+"""Ch 2 "Counterbalance": "a massless spine of normalized length 8" (in base radii) ..."""
+PRELIMINARY_SPINE_ANGLE_RAD = math.radians(60.0)
+"""... "at 60 degrees spine angle"."""
+PRELIMINARY_MIN_SPINE_FORCE_N = {1.0: lbf(30.0), 2.0: lbf(60.0)}
+"""Ch 2, by endpoint mass in lbm: the 1 lbm design load needs "a minimum spine force of 30 lbf";
+with "1 lbm at the endpoint" more, "60 lbf spine force"."""
+PRELIMINARY_TENSION_N = {1.0: lbf(10.0), 2.0: lbf(20.0)}
+"""Ch 2, the same two cases: "maximum cable tension of 10 lbf" and "20 lbf cable tension"."""
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -2,7 +2,8 @@
 
 The thesis' figures are plots of the worst tension and minimum spine force against spine length
 (2–8 ft) for spine angles to 60°, worst over the base angle. Values read off plots carry a
-±25% tolerance (``READ_OFF_PLOT``). Where the model lands is stated in each docstring.
+±25% tolerance (``READ_OFF_PLOT``). Where the model lands is stated in each docstring. The
+thesis' numbers live in ``sim.statics_map`` (with their citations), shared with ``spar report``.
 """
 
 from __future__ import annotations
@@ -16,17 +17,35 @@ from scipy.optimize import brentq
 from sim.kinematics import endpoint_from_spherical
 from sim.params import RobotParams
 from sim.statics import LoadCase, min_spine_force
-from sim.statics_map import StaticsMap, statics_map
-from sim.units import LBF_N, foot, inch, lbf, lbm
+from sim.statics_map import (
+    BALANCE_ROD_EXTENSION_M,
+    BALANCE_TENSION_MAX_N,
+    COUNTERBALANCE_SPINE_FORCE_REDUCTION_N,
+    COUNTERBALANCE_TENSION_REDUCTION_N,
+    DESIGN_SPINE_FORCE_N,
+    DESIGN_TENSION_N,
+    FIGURE_4_ANGLES_RAD,
+    FIGURE_4_LENGTHS_M,
+    LOADED_DESIGN_REACH_M,
+    PASSIVE_LOADED_REACH_M,
+    PASSIVE_SPINE_FORCE_N,
+    PRELIMINARY_MIN_SPINE_FORCE_N,
+    PRELIMINARY_SPINE_ANGLE_RAD,
+    PRELIMINARY_SPINE_LENGTH_RB,
+    PRELIMINARY_TENSION_N,
+    READ_OFF_PLOT,
+    ZERO_G_FROM_LENGTH_M,
+    ZERO_G_MAX_TENSION_N,
+    StaticsMap,
+    statics_map,
+)
+from sim.units import foot, lbm
 from tests.conftest import PARAMS
 
 pytestmark = pytest.mark.reference
 
-READ_OFF_PLOT = 0.25
-"""Relative tolerance for a value read off one of the thesis' plots."""
-
-LENGTHS_M = np.linspace(foot(2.0), foot(8.0), 25)  # every 3 in, as figs 4.2–4.6's axis
-ANGLES_RAD = np.radians(np.arange(0.0, 61.0, 5.0))
+LENGTHS_M = np.array(FIGURE_4_LENGTHS_M)
+ANGLES_RAD = np.array(FIGURE_4_ANGLES_RAD)
 UNLOADED = LoadCase()
 LOADED = LoadCase(load_mass_kg=PARAMS.masses.design_load_kg)  # the 1 lbm design load (ch 2)
 UNLOADED_NO_CB = LoadCase(counterbalance=False)
@@ -74,11 +93,11 @@ def test_item1_counterbalanced_tension_is_least_where_the_spine_balances(
     counterbalanced" — 58 in unloaded (20 in of rod extension). Lands on the grid point nearest
     58 in at every angle above 0°, with the tension there close to zero."""
     grid = _map(params, UNLOADED)
-    balance = params.geometry.spine_length_min_m + inch(20.0)
+    balance = params.geometry.spine_length_min_m + BALANCE_ROD_EXTENSION_M
     nearest = int(np.argmin(np.abs(grid.spine_length_m - balance)))
     for j in range(1, len(ANGLES_RAD)):
         assert int(np.argmin(grid.max_tension_n[:, j])) == nearest
-    assert _at(grid, grid.max_tension_n, balance, 60.0) < lbf(1.0)
+    assert _at(grid, grid.max_tension_n, balance, 60.0) < BALANCE_TENSION_MAX_N
 
 
 def test_item2_counterbalance_reduces_loaded_tension_by_15_lbf(params: RobotParams) -> None:
@@ -88,7 +107,9 @@ def test_item2_counterbalance_reduces_loaded_tension_by_15_lbf(params: RobotPara
     reduction = _at(without, without.max_tension_n, foot(8), 60) - _at(
         with_cb, with_cb.max_tension_n, foot(8), 60
     )
-    assert reduction / LBF_N == pytest.approx(15.0, rel=READ_OFF_PLOT)
+    assert reduction == pytest.approx(
+        COUNTERBALANCE_TENSION_REDUCTION_N["loaded"], rel=READ_OFF_PLOT
+    )
 
 
 @pytest.mark.xfail(
@@ -103,7 +124,9 @@ def test_item2_counterbalance_reduces_unloaded_tension_by_30_lbf(params: RobotPa
     reduction = _at(without, without.max_tension_n, foot(8), 60) - _at(
         with_cb, with_cb.max_tension_n, foot(8), 60
     )
-    assert reduction / LBF_N == pytest.approx(30.0, rel=READ_OFF_PLOT)
+    assert reduction == pytest.approx(
+        COUNTERBALANCE_TENSION_REDUCTION_N["unloaded"], rel=READ_OFF_PLOT
+    )
 
 
 def test_counterbalance_effect_does_not_depend_on_the_load(params: RobotParams) -> None:
@@ -123,13 +146,13 @@ def test_item3_counterbalance_reduces_spine_force_by_25_lbf(params: RobotParams)
             _map(params, without).min_spine_force_n.max()
             - _map(params, with_cb).min_spine_force_n.max()
         )
-        assert reduction / LBF_N == pytest.approx(25.0, rel=READ_OFF_PLOT)
+        assert reduction == pytest.approx(COUNTERBALANCE_SPINE_FORCE_REDUCTION_N, rel=READ_OFF_PLOT)
 
 
 def test_item4_passive_25_lbf_holds_the_unloaded_workspace(params: RobotParams) -> None:
     """Item 4: "A constant passive spine force of 25 lb will work over the entire work space for
     the unloaded case" — the largest unloaded minimum spine force is 17.4 lbf."""
-    grid = _map(params, UNLOADED, spine_force_n=lbf(25.0))
+    grid = _map(params, UNLOADED, spine_force_n=PASSIVE_SPINE_FORCE_N)
     assert grid.taut is not None
     assert bool(grid.taut.all())
 
@@ -138,18 +161,18 @@ def test_item4_passive_25_lbf_fails_loaded_only_beyond_5_ft_at_60_deg(params: Ro
     """Item 4: "... and over all but extensions over 5 feet at 60 deg spine angle for the loaded
     case". Loaded, 25 lbf holds every angle up to 5 ft; at 60° the minimum spine force passes
     25 lbf at 5.5 ft (asserted between 5 ft and 5 ft + 25%) and beyond it a cable goes slack."""
-    grid = _map(params, LOADED, spine_force_n=lbf(25.0))
+    grid = _map(params, LOADED, spine_force_n=PASSIVE_SPINE_FORCE_N)
     assert grid.taut is not None
-    assert bool(grid.taut[grid.spine_length_m <= foot(5.0) + 1e-9].all())
-    assert not bool(grid.taut[grid.spine_length_m >= foot(6.0) - 1e-9, -1].any())
+    assert bool(grid.taut[grid.spine_length_m <= PASSIVE_LOADED_REACH_M + 1e-9].all())
+    assert not bool(grid.taut[grid.spine_length_m >= LOADED_DESIGN_REACH_M - 1e-9, -1].any())
 
     def excess(length_m: float) -> float:
         alphas = np.linspace(0.0, 2.0 * math.pi, 120, endpoint=False)
         x = endpoint_from_spherical(length_m, math.radians(60.0), alphas)
-        return float(min_spine_force(params, x, LOADED).max()) - lbf(25.0)
+        return float(min_spine_force(params, x, LOADED).max()) - PASSIVE_SPINE_FORCE_N
 
     crossing = brentq(excess, foot(4.0), foot(8.0))
-    assert foot(5.0) <= crossing <= foot(5.0) * (1.0 + READ_OFF_PLOT)
+    assert PASSIVE_LOADED_REACH_M <= crossing <= PASSIVE_LOADED_REACH_M * (1.0 + READ_OFF_PLOT)
 
 
 def test_item5_design_figures(params: RobotParams) -> None:
@@ -159,12 +182,16 @@ def test_item5_design_figures(params: RobotParams) -> None:
     the workspace item 4 leaves it, out to 6 ft at 60° (17.4 lbf tension, 29.7 lbf spine
     force)."""
     unloaded = _map(params, UNLOADED)
-    assert unloaded.max_tension_n.max() / LBF_N == pytest.approx(10.0, rel=READ_OFF_PLOT)
+    assert unloaded.max_tension_n.max() == pytest.approx(
+        DESIGN_TENSION_N["unloaded"], rel=READ_OFF_PLOT
+    )
     loaded = _map(params, LOADED)
-    envelope = loaded.spine_length_m <= foot(6.0) + 1e-9
-    assert loaded.max_tension_n[envelope].max() / LBF_N == pytest.approx(15.0, rel=READ_OFF_PLOT)
-    assert loaded.min_spine_force_n[envelope].max() / LBF_N == pytest.approx(
-        30.0, rel=READ_OFF_PLOT
+    envelope = loaded.spine_length_m <= LOADED_DESIGN_REACH_M + 1e-9
+    assert loaded.max_tension_n[envelope].max() == pytest.approx(
+        DESIGN_TENSION_N["loaded"], rel=READ_OFF_PLOT
+    )
+    assert loaded.min_spine_force_n[envelope].max() == pytest.approx(
+        DESIGN_SPINE_FORCE_N, rel=READ_OFF_PLOT
     )
 
 
@@ -174,10 +201,10 @@ def test_item6_zero_gravity_25_lbf_keeps_tensions_under_10_lbf_above_3_ft(
     """Item 6 (fig 4.6): "For a spine force of 25 lbf and spine lengths above 3 feet the maximum
     tensions are below 10 lbf for all spine angles." Lands at 10.8 lbf at 3 ft, falling to
     9.25 lbf at 8 ft (below 10 lbf from 4.6 ft on)."""
-    grid = _map(params, LoadCase.weightless(), spine_force_n=lbf(25.0))
-    above_3_ft = grid.spine_length_m >= foot(3.0) - 1e-9
+    grid = _map(params, LoadCase.weightless(), spine_force_n=PASSIVE_SPINE_FORCE_N)
+    above_3_ft = grid.spine_length_m >= ZERO_G_FROM_LENGTH_M - 1e-9
     worst = grid.max_tension_n[above_3_ft].max()
-    assert worst / LBF_N <= 10.0 * (1.0 + READ_OFF_PLOT)
+    assert worst <= ZERO_G_MAX_TENSION_N * (1.0 + READ_OFF_PLOT)
     assert grid.taut is not None
     assert bool(grid.taut.all())
 
@@ -185,26 +212,40 @@ def test_item6_zero_gravity_25_lbf_keeps_tensions_under_10_lbf_above_3_ft(
 def test_item6_zero_gravity_tension_ignores_counterbalance_and_load(params: RobotParams) -> None:
     """Item 6: in zero gravity "cable tension is also independent of the counterbalance and load
     mass at the endpoint"."""
-    bare = _map(params, LoadCase.weightless(), spine_force_n=lbf(25.0)).max_tension_n
+    bare = _map(params, LoadCase.weightless(), spine_force_n=PASSIVE_SPINE_FORCE_N).max_tension_n
     loaded = _map(
-        params, LoadCase.weightless(load_mass_kg=lbm(1.0)), spine_force_n=lbf(25.0)
+        params, LoadCase.weightless(load_mass_kg=lbm(1.0)), spine_force_n=PASSIVE_SPINE_FORCE_N
     ).max_tension_n
     np.testing.assert_array_equal(bare, loaded)
+
+
+def _preliminary(params: RobotParams, mass_lbm: float) -> StaticsMap:
+    case = LoadCase(load_mass_kg=lbm(mass_lbm), spine_gravity=False, counterbalance=False)
+    return statics_map(
+        params,
+        case,
+        spine_length_m=[PRELIMINARY_SPINE_LENGTH_RB * params.geometry.base_radius_m],
+        spine_angle_rad=[PRELIMINARY_SPINE_ANGLE_RAD],
+    )
 
 
 def test_chapter2_preliminary_spine_forces(params: RobotParams) -> None:
     """Ch 2 "Counterbalance": a massless spine of normalized length 8 at 60° with the 1 lbm load
     needs "a minimum spine force of 30 lbf"; with 1 lbm more at the endpoint, "60 lbf". Lands at
-    29.7 and 59.4 lbf. (The same passage's 10 and 20 lbf tensions come out at 17.6 and 35.1 lbf
-    here; the note reports it.)"""
-    for mass_lbm, expected_lbf in ((1.0, 30.0), (2.0, 60.0)):
-        case = LoadCase(load_mass_kg=lbm(mass_lbm), spine_gravity=False, counterbalance=False)
-        grid = statics_map(
-            params,
-            case,
-            spine_length_m=[8 * params.geometry.base_radius_m],
-            spine_angle_rad=[math.radians(60.0)],
-        )
-        assert float(grid.min_spine_force_n[0, 0]) / LBF_N == pytest.approx(
-            expected_lbf, rel=READ_OFF_PLOT
-        )
+    29.7 and 59.4 lbf."""
+    for mass_lbm, expected_n in PRELIMINARY_MIN_SPINE_FORCE_N.items():
+        grid = _preliminary(params, mass_lbm)
+        assert float(grid.min_spine_force_n[0, 0]) == pytest.approx(expected_n, rel=READ_OFF_PLOT)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="ch 2 prints 10 and 20 lbf of cable tension beside its 30 and 60 lbf spine forces; "
+    "the statics that reproduce those spine forces give 17.6 and 35.1 lbf; reported in the note",
+)
+def test_chapter2_preliminary_cable_tensions(params: RobotParams) -> None:
+    """Ch 2 "Counterbalance": the same two cases need a "maximum cable tension of 10 lbf" and
+    "20 lbf cable tension"."""
+    for mass_lbm, expected_n in PRELIMINARY_TENSION_N.items():
+        grid = _preliminary(params, mass_lbm)
+        assert float(grid.max_tension_n[0, 0]) == pytest.approx(expected_n, rel=READ_OFF_PLOT)

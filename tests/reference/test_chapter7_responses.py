@@ -2,6 +2,7 @@
 
 Values are read off the thesis' step-response plots (figs 7.2–7.7, 10.2, 10.3): ±25% unless a
 test says otherwise. Each case runs the full plant (drives, limits, friction, flexible spine).
+The thesis' numbers live in ``sim.step_response``, shared with ``spar report``.
 """
 
 from __future__ import annotations
@@ -12,16 +13,31 @@ from typing import Literal
 import numpy as np
 import pytest
 
-from sim.params import RobotParams
-from sim.robot import RobotSettings, SimulatedRobot, SpineMode
-from sim.step_response import StepResponse, step_response
-from sim.units import inch, lbf, lbm
+from sim.robot import RobotSettings, SpineMode
+from sim.step_response import (
+    ACTIVE_FORCE_DEVIATION_MAX,
+    ACTIVE_LIKE_PASSIVE_MAX,
+    ENDPOINT_OVERSHOOT_BAND,
+    FORCE_OVERSHOOT,
+    FORCE_OVERSHOOT_TOLERANCE,
+    FORCE_RISE_TIME_S,
+    LOADED_RISE_TIME_60_S,
+    NO_OVERSHOOT,
+    READ_OFF_PLOT,
+    RISE_TIME_60_S,
+    SHORTER_SPINE_SHARE_MAX,
+    STEP_LOADED_KG,
+    StepResponse,
+    spine_force_step,
+    step_response,
+    xe_step_angle_rad,
+)
+from sim.units import inch
 from tests.conftest import PARAMS
 
 pytestmark = pytest.mark.reference
 
-READ_OFF_PLOT = 0.25
-LOADED = lbm(2.0)  # ch 7 "Step Response": "unloaded or with a 2 lbm load"
+LOADED = STEP_LOADED_KG
 
 
 @functools.cache
@@ -42,8 +58,8 @@ def test_unloaded_cable_step_no_overshoot_and_60_percent_rise_013_s(length_in: f
     0.152 s at 70 in and 0.158 s at 50 in (the 6.2 rad/s prefilter alone gives 0.148 s);
     overshoot 0.0% (asserted below 1%: "no overshoot" on a plot)."""
     response = _step(length_in)
-    assert response.cable_overshoot < 0.01
-    assert response.rise_time_60_s == pytest.approx(0.13, rel=READ_OFF_PLOT)
+    assert response.cable_overshoot < NO_OVERSHOOT
+    assert response.rise_time_60_s == pytest.approx(RISE_TIME_60_S, rel=READ_OFF_PLOT)
 
 
 def test_loaded_70_in_endpoint_overshoot_in_the_20_to_35_percent_band() -> None:
@@ -51,8 +67,9 @@ def test_loaded_70_in_endpoint_overshoot_in_the_20_to_35_percent_band() -> None:
     the cable length would constrain it ... These overshoots are in the 20% to 35% range at 70
     inch spine lengths". With the 2 lbm load: 32.7% (endpoint magnitude, ch 10 definition)."""
     response = _step(70.0, LOADED)
-    assert 0.20 <= response.endpoint_magnitude <= 0.35
-    assert response.cable_overshoot < 0.01  # the cable loop itself still does not overshoot
+    low, high = ENDPOINT_OVERSHOOT_BAND
+    assert low <= response.endpoint_magnitude <= high
+    assert response.cable_overshoot < NO_OVERSHOOT  # the cable loop itself does not overshoot
 
 
 @pytest.mark.xfail(
@@ -62,13 +79,15 @@ def test_loaded_70_in_endpoint_overshoot_in_the_20_to_35_percent_band() -> None:
 )
 def test_unloaded_70_in_endpoint_overshoot_in_the_band() -> None:
     """Ch 7's 20–35% band, unloaded."""
-    assert 0.20 <= _step(70.0).endpoint_magnitude <= 0.35
+    low, high = ENDPOINT_OVERSHOOT_BAND
+    assert low <= _step(70.0).endpoint_magnitude <= high
 
 
 def test_shorter_spines_overshoot_much_less() -> None:
     """Ch 7: overshoots "much smaller for the shorter spine lengths" (50 in: 10% against 33%
     loaded)."""
-    assert _step(50.0, LOADED).endpoint_magnitude < 0.5 * _step(70.0, LOADED).endpoint_magnitude
+    longer = _step(70.0, LOADED).endpoint_magnitude
+    assert _step(50.0, LOADED).endpoint_magnitude < SHORTER_SPINE_SHARE_MAX * longer
 
 
 @pytest.mark.parametrize(("length_in", "load_kg"), [(50.0, 0.0), (70.0, 0.0), (70.0, LOADED)])
@@ -88,35 +107,16 @@ def test_loaded_70_in_step_is_slower_and_current_limited() -> None:
     ... attributed to current limiting in the servo amplifier.\""""
     response = _step(70.0, LOADED)
     assert response.current_limited
-    assert response.rise_time_60_s == pytest.approx(0.2, rel=READ_OFF_PLOT)
-
-
-def _force_step(params: RobotParams) -> tuple[np.ndarray, np.ndarray, float]:
-    robot = SimulatedRobot(
-        params,
-        settings=RobotSettings(spine_mode="active", spine_force_n=lbf(10.0)),
-        endpoint_m=[0.0, 0.0, inch(70.0)],
-    )
-    robot.step(1.0)
-    start_t, start_f = robot.t_s, robot.sample()["spine_force_n"]
-    robot.set_spine_force_setpoint(lbf(25.0))
-    t, f = [], []
-    for _ in range(150):
-        robot.step()
-        sample = robot.sample()
-        t.append(sample["t_s"] - start_t)
-        f.append(sample["spine_force_n"])
-    return np.array(t), (np.array(f) - start_f) / (lbf(25.0) - start_f), start_f
+    assert response.rise_time_60_s == pytest.approx(LOADED_RISE_TIME_60_S, rel=READ_OFF_PLOT)
 
 
 def test_active_spine_15_lbf_force_step() -> None:
     """Fig 7.6: "This loop has a 0 to 100 % rise time in the .02 sec range with a 5% overshoot".
     Lands at 0.022 s and 4.8% (overshoot asserted within 5 ± 2.5 points, half a plot grid)."""
-    t, progress, _ = _force_step(PARAMS)
-    rise = float(t[np.argmax(progress >= 1.0)])
-    assert rise == pytest.approx(0.02, rel=READ_OFF_PLOT)
-    assert progress.max() - 1.0 == pytest.approx(0.05, abs=0.025)
-    assert progress[-1] == pytest.approx(1.0, abs=0.005)  # settles on its reference
+    step = spine_force_step(PARAMS, spine_length_m=inch(70.0))
+    assert step.rise_time_s == pytest.approx(FORCE_RISE_TIME_S, rel=READ_OFF_PLOT)
+    assert step.overshoot == pytest.approx(FORCE_OVERSHOOT, abs=FORCE_OVERSHOOT_TOLERANCE)
+    assert step.final_progress == pytest.approx(1.0, abs=0.005)  # settles on its reference
 
 
 def test_active_spine_holds_25_lbf_within_16_percent_during_a_ze_step() -> None:
@@ -124,8 +124,8 @@ def test_active_spine_holds_25_lbf_within_16_percent_during_a_ze_step() -> None:
     steady state and within ±4 lbf or 16% during the transient." Lands at 13.6%; the cable
     loop does not overshoot; the passive accumulator moves only its 4% over the stroke."""
     active = _step(70.0, axis="z", spine="active")
-    assert active.spine_force_deviation <= 0.16
-    assert active.cable_overshoot < 0.01
+    assert active.spine_force_deviation <= ACTIVE_FORCE_DEVIATION_MAX
+    assert active.cable_overshoot < NO_OVERSHOOT
     passive = _step(70.0, axis="z")
     assert passive.spine_force_deviation <= 0.04 * inch(1.0) / PARAMS.spine.stroke_m + 1e-3
 
@@ -135,10 +135,7 @@ def test_active_spine_with_constant_reference_responds_like_the_passive() -> Non
     endpoint behavior are identical to the passive spine transients". The endpoint angles of
     the two Xe steps differ by under 5% of the step."""
     passive, active = _step(70.0), _step(70.0, spine="active")
-    step = (
-        inch(1.0)
-        * np.hypot(inch(70.0), PARAMS.geometry.base_radius_m)
-        / (inch(70.0) * PARAMS.geometry.base_radius_m)
-    )
-    assert np.max(np.abs(passive.theta1e_rad - active.theta1e_rad)) < 0.05 * step
-    assert active.spine_force_deviation < 0.05  # fig 7.7: a short, small disturbance
+    step = xe_step_angle_rad(inch(70.0), PARAMS.geometry.base_radius_m)
+    difference = np.max(np.abs(passive.theta1e_rad - active.theta1e_rad))
+    assert difference < ACTIVE_LIKE_PASSIVE_MAX * step
+    assert active.spine_force_deviation < ACTIVE_LIKE_PASSIVE_MAX  # fig 7.7: short and small

@@ -7,9 +7,16 @@ import functools
 
 import pytest
 
-from sim.power import PowerSaving, power_saving
+from sim.power import (
+    DESIGN_LOAD_POWER_TOLERANCE,
+    DESIGN_LOAD_POWER_W,
+    DESIGN_LOAD_TRAJECTORY,
+    POWER_SAVING_CASES,
+    TRACKING_ERROR_RATIO_MAX,
+    PowerSaving,
+    power_saving,
+)
 from sim.trajectories import chapter7_trajectories
-from sim.units import lbm
 from tests.conftest import PARAMS
 
 pytestmark = pytest.mark.reference
@@ -26,13 +33,13 @@ def test_moving_the_design_load_takes_about_16_watts() -> None:
     """Ch 8: "to move the 1 lbm design load around the test robot cable drives use about 16
     watts" — the loaded box at the slow speed (fig 7.10, "LOADED ML=1LBM SLOW .8 FT/S") with
     the passive spine: 16.0 W (±25%, a figure given without its conditions)."""
-    result = _compare("box_slow", lbm(1.0))
-    assert result.passive.motor_w == pytest.approx(16.0, rel=0.25)
+    result = _compare(*DESIGN_LOAD_TRAJECTORY)
+    assert result.passive.motor_w == pytest.approx(
+        DESIGN_LOAD_POWER_W, rel=DESIGN_LOAD_POWER_TOLERANCE
+    )
 
 
-@pytest.mark.parametrize(
-    ("name", "load_kg"), [("circle", 0.0), ("box_slow", lbm(1.0)), ("box_fast", lbm(1.0))]
-)
+@pytest.mark.parametrize(("name", "load_kg"), POWER_SAVING_CASES)
 def test_minimum_force_active_spine_saves_power_and_still_tracks(name: str, load_kg: float) -> None:
     """Conclusions 5 and 6: an active spine held to the minimum force (eq 4.5 plus its margin)
     costs less power than the 25 lbf passive spine, spine motors included, while tracking as
@@ -44,4 +51,5 @@ def test_minimum_force_active_spine_saves_power_and_still_tracks(name: str, load
     assert result.active_minimum.spine_w > 0.0
     assert result.passive.spine_w == 0.0
     assert result.active_minimum.mean_spine_force_n < result.passive.mean_spine_force_n
-    assert result.active_minimum.tracking_error_rms_m < 1.5 * result.passive.tracking_error_rms_m
+    passive_error = result.passive.tracking_error_rms_m
+    assert result.active_minimum.tracking_error_rms_m < TRACKING_ERROR_RATIO_MAX * passive_error

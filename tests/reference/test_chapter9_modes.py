@@ -1,6 +1,7 @@
-"""Modes of the closed-loop flexible robot (eq 9.13) against Table 9.2 and fig 9.4.
+"""Modes of the closed-loop flexible robot (eq 9.13) against Tables 9.2 and 9.1 and fig 9.4.
 
-Table 9.2 is the thesis' own calibrated analytic model; the issue sets ±15%. The structure's two
+Table 9.2 is the thesis' own calibrated analytic model; the issue sets ±15%. Table 9.1 is the
+measurement, ±25% (``sim.calibration.TABLE_9_1_TOLERANCE``). The structure's two
 unstated stiffnesses were fitted to it (``sim.calibration``), so these tests guard the fit and
 the physics that carries it from one spine length to the next.
 """
@@ -9,15 +10,21 @@ from __future__ import annotations
 
 import pytest
 
-from sim.calibration import MODE1_ENDPOINT_SHARE, TABLE_9_2_HZ, fit_structure
+from sim.calibration import (
+    MODE1_AXIAL_SHARE_MAX,
+    MODE1_ENDPOINT_SHARE,
+    NODE_SHARE_MAX,
+    TABLE_9_1_HZ,
+    TABLE_9_1_TOLERANCE,
+    TABLE_9_2_HZ,
+    TABLE_9_2_TOLERANCE,
+    fit_structure,
+)
 from sim.modes import parallel_modes
 from sim.params import RobotParams
 from sim.units import inch
 
 pytestmark = pytest.mark.reference
-
-TABLE = 0.15
-"""Relative tolerance on Table 9.2 (the issue's ±15%)."""
 
 
 @pytest.mark.parametrize(("length_in", "table_hz"), sorted(TABLE_9_2_HZ.items()))
@@ -26,8 +33,8 @@ def test_modes_match_table_9_2(
 ) -> None:
     """Table 9.2, unloaded. Lands at 60 in: 3.23/11.45 Hz; 70 in: 2.59/9.11; 80 in: 2.13/7.53."""
     modes = parallel_modes(params, inch(length_in))
-    assert modes[0].frequency_hz == pytest.approx(table_hz[0], rel=TABLE)
-    assert modes[1].frequency_hz == pytest.approx(table_hz[1], rel=TABLE)
+    assert modes[0].frequency_hz == pytest.approx(table_hz[0], rel=TABLE_9_2_TOLERANCE)
+    assert modes[1].frequency_hz == pytest.approx(table_hz[1], rel=TABLE_9_2_TOLERANCE)
 
 
 def test_mode_frequencies_fall_with_spine_length(params: RobotParams) -> None:
@@ -49,11 +56,35 @@ def test_mode_1_shape_endpoint_near_a_node_spine_bows_outward(params: RobotParam
     for length in (60.0, 70.0, 80.0):
         shape = parallel_modes(params, inch(length))[0].shape
         share = shape["theta1e"] / shape["theta1"]
-        assert 0.0 < share < 0.5
+        assert 0.0 < share < NODE_SHARE_MAX
         if length == 70.0:
             assert share <= MODE1_ENDPOINT_SHARE * 1.01
         # the cables hold the endpoint: the spine hardly changes length in this mode
-        assert abs(shape["R"]) < 0.01
+        assert abs(shape["R"]) < MODE1_AXIAL_SHARE_MAX
+
+
+@pytest.mark.parametrize("length_in", [70.0, 80.0])
+def test_modes_correlate_with_table_9_1(params: RobotParams, length_in: float) -> None:
+    """Ch 9: the analytic modes and "the measured modes of table 9.1 show a good correlation
+    especially for the a spine length of 80 inches" (±25%, where the thesis' own Table 9.2
+    lies). Lands at 70 in: −24%/−21%; 80 in: −18%/+6%."""
+    modes = parallel_modes(params, inch(length_in))
+    measured = TABLE_9_1_HZ[length_in]
+    assert modes[0].frequency_hz == pytest.approx(measured[0], rel=TABLE_9_1_TOLERANCE)
+    assert modes[1].frequency_hz == pytest.approx(measured[1], rel=TABLE_9_1_TOLERANCE)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="at 60 in the model, fitted to Table 9.2, is 27% and 31% below the measured Table 9.1 "
+    "modes, as Table 9.2 itself is (27%, 40%): the thesis' correlation holds at 70 and 80 in",
+)
+def test_modes_correlate_with_table_9_1_at_60_in(params: RobotParams) -> None:
+    """Table 9.1 at 60 in: 4.4 and 16.6 Hz measured."""
+    modes = parallel_modes(params, inch(60.0))
+    measured = TABLE_9_1_HZ[60.0]
+    assert modes[0].frequency_hz == pytest.approx(measured[0], rel=TABLE_9_1_TOLERANCE)
+    assert modes[1].frequency_hz == pytest.approx(measured[1], rel=TABLE_9_1_TOLERANCE)
 
 
 def test_mode_2_shape_endpoint_swings_against_the_base(params: RobotParams) -> None:

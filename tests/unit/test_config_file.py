@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from server.config_file import ConfigError, load_robot_params, parse_set_option
+from server.config_file import ConfigError, load_robot_config, load_robot_params, parse_set_option
 from sim.params import ParameterError, RobotParams
 
 
@@ -25,6 +25,24 @@ def test_file_then_set_options_apply_in_order(tmp_path: Path) -> None:
     assert params.name == "long"
     assert params.geometry.spine_length_max_m == 2.4
     assert params.geometry.base_radius_m == 0.4
+
+
+def test_the_config_keeps_its_preset_and_overrides(tmp_path: Path) -> None:
+    """What ``spar report`` states: the preset, the file, and each override as given (a later
+    ``--set`` of the same key wins)."""
+    config = tmp_path / "robot.toml"
+    config.write_text('name = "long"\n[geometry]\nbase_radius_m = 0.35\n', encoding="utf-8")
+    loaded = load_robot_config(config, ["geometry.base_radius_m=0.4", "masses.design_load_kg=1"])
+    assert loaded.preset_name == "thesis"
+    assert loaded.config_path == config
+    assert loaded.overrides == {
+        "name": "long",
+        "geometry.base_radius_m": 0.4,
+        "masses.design_load_kg": 1,
+    }
+    assert loaded.params == load_robot_params(
+        config, ["geometry.base_radius_m=0.4", "masses.design_load_kg=1"]
+    )
 
 
 def test_set_values_are_toml_literals() -> None:
