@@ -28,6 +28,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError
 from starlette.websockets import WebSocketDisconnect
 
 from hardware_bridge.backend import BridgeBackend, RobotBackend
+from server.analysis_view import AnalysisCache, AnalysisResponse, AnalysisUnavailableError, analyze
 from server.auth import COOKIE, AccessPolicy
 from server.gate import GateError, MotionLimits, SafetyGate
 from server.loop import CommandError, RobotLoop
@@ -55,6 +56,7 @@ WEB_FILES = {
     "app.js": "text/javascript",
     "plots.js": "text/javascript",
     "workspace.js": "text/javascript",
+    "analysis.js": "text/javascript",
 }
 VENDOR_FILES = {
     "uPlot.esm.js": (WEB_DIR / "node_modules/uplot/dist/uPlot.esm.js", "text/javascript"),
@@ -188,6 +190,7 @@ class _Console:
     scene: RobotScene | None = None
     recorders: dict[str, Recorder] = field(default_factory=dict)
     recordings: dict[str, Recording] = field(default_factory=dict)
+    analysis: AnalysisCache = field(default_factory=AnalysisCache)
 
     def validate(self, stored: _StoredTrajectory) -> TrajectoryReport:
         return validate_trajectory(
@@ -305,6 +308,31 @@ def create_app(config: ConsoleConfig) -> FastAPI:
         if latest is None:
             raise HTTPException(status_code=503, detail="the robot loop has not ticked yet")
         return latest
+
+    @app.get(
+        "/api/analysis",
+        response_model=AnalysisResponse,
+        responses={503: {"description": "No usable endpoint yet (no telemetry, link down)"}},
+    )
+    async def analysis(request: Request) -> AnalysisResponse:
+        """The thesis analyses for the configuration now: modes and step comparison of the
+        parallel and equivalent serial robots (at the vertical, present spine length), power and
+        compliance ellipses at the present endpoint, statics margins over the workspace."""
+        console = _console(request)
+        latest = console.ring.latest()
+        if latest is None:
+            raise HTTPException(status_code=503, detail="no telemetry yet: the loop has not ticked")
+        if not console.loop.robot.connected:
+            raise HTTPException(
+                status_code=503, detail="the robot is not connected: there is no current endpoint"
+            )
+        settings = console.loop.robot.settings
+        try:
+            return await asyncio.to_thread(
+                analyze, console.config.params, settings, latest.get("endpoint_m"), console.analysis
+            )
+        except AnalysisUnavailableError as exc:
+            raise HTTPException(status_code=503, detail=str(exc)) from None
 
     @app.get("/api/schema/telemetry")
     def telemetry_schema() -> dict[str, Any]:

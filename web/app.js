@@ -1,8 +1,10 @@
 // The Spar console page: four command sliders (the thesis' four potentiometers), e-stop, live
-// plots from /ws/telemetry, the Viser 3D view, alarms, trajectories, recordings and settings.
+// plots from /ws/telemetry, the Viser 3D view, alarms, trajectories, recordings and settings;
+// the Analysis view (analysis.js) shows the thesis analyses for the configuration now.
 // Every request carries the spar_token cookie the printed URL set; the server checks them all.
 import { axisBounds, clamp } from "/web/workspace.js";
 import { StreamPlot } from "/web/plots.js";
+import { initAnalysis } from "/web/analysis.js";
 
 const $ = (id) => document.getElementById(id);
 const fmt = (v, d = 3) => (v === null || v === undefined ? "–" : Number(v).toFixed(d));
@@ -365,7 +367,11 @@ function wireRecordingsAndSettings() {
                     prefilter_rad_s: Number($("prefilter").value) };
     const reply = await api("PATCH", "/api/config", patch);
     $("settings-result").textContent = reply.ok ? "applied" : `refused: ${JSON.stringify(reply.data.detail)}`;
-    if (reply.ok) applyConfig(reply.data);
+    if (reply.ok) {
+      applyConfig(reply.data);
+      // the Analysis view recomputes for the configuration the console now runs
+      document.dispatchEvent(new CustomEvent("spar:config", { detail: reply.data }));
+    }
   });
 }
 
@@ -393,6 +399,7 @@ async function main() {
   connectTelemetry();
   connectTeleop();
   listRecordings();
+  initAnalysis();
 }
 
 main();
