@@ -11,6 +11,7 @@ import httpx
 import numpy as np
 import pytest
 
+import server.app
 from server.analysis_view import SECTION_POINTS, STEP_POINTS_MAX
 from sim.chapter10 import linear_step
 from sim.compliance import relative_compliance
@@ -229,8 +230,9 @@ def test_the_token_is_required(console: RunningConsole) -> None:
         assert refused.status_code == 403
 
 
-def test_no_live_endpoint_is_a_503_that_says_why() -> None:
+def test_no_live_endpoint_is_a_503_that_says_why(monkeypatch: pytest.MonkeyPatch) -> None:
     """A console whose robot never answers has no current endpoint to analyse."""
+    monkeypatch.setattr(server.app, "ROBOT_CONNECT_TIMEOUT_S", 0.3)
     with running_console(robot="tcp://127.0.0.1:9") as silent, silent.client() as api:
         reply = api.get("/api/analysis")
     assert reply.status_code == 503
