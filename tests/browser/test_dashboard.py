@@ -95,17 +95,20 @@ def test_page_loads_with_the_printed_token_cleanly(
 def test_x_slider_moves_the_endpoint(dashboard: Watched, console: RunningConsole) -> None:
     page = dashboard.page
     _take_control(page)
-    start = _state(console)["endpoint_m"]
+    before = _state(console)
+    start = before["endpoint_m"]
     page.fill("#entry-x", "0.100")
     page.dispatch_event("#entry-x", "change")
-    began = time.monotonic()
-    moved = start
-    while time.monotonic() - began < 1.0:
-        moved = _state(console)["endpoint_m"]
-        if moved[0] - start[0] > 0.08:
+    deadline = time.monotonic() + 10.0  # wall clock only bounds the wait; a loaded machine lags
+    state = before
+    while time.monotonic() < deadline:
+        state = _state(console)
+        if state["endpoint_m"][0] - start[0] > 0.08:
             break
         time.sleep(0.05)
-    assert moved[0] - start[0] > 0.08  # within a second: most of the 10 cm (prefilter lag)
+    assert state["endpoint_m"][0] - start[0] > 0.08
+    # within a second of robot time: most of the 10 cm (the prefilter's lag, 6.2 rad/s)
+    assert state["t_s"] - before["t_s"] < 1.0
     page.wait_for_function(
         "parseFloat(document.getElementById('readout-endpoint').textContent) > 0.08",
         timeout=2000,
