@@ -29,7 +29,10 @@ from sim.chapter10 import (
     angle_step_rad,
     chapter10_sweeps,
     frequency_responses,
+    linear_step,
 )
+from sim.robot import RobotSettings
+from sim.step_response import step_response
 from sim.units import inch
 from tests.conftest import PARAMS
 
@@ -250,3 +253,22 @@ def test_resonances_reappear_at_the_endpoint_larger_when_loaded(robot: Robot) ->
     loaded = _frequency(robot, True).reference_to_endpoint.max()
     assert unloaded > 2.0
     assert loaded > 1.5 * unloaded
+
+
+def test_linear_model_agrees_with_the_nonlinear_plant_without_gravity() -> None:
+    """The chapter 10 linear model against the simulated robot (chapter 7's plant) on the same
+    loaded 70 in step through the prefilter: with gravity off — the linear model has none (ch 9:
+    "all of the gravity terms will disappear" at the vertical) — the endpoint magnitudes agree
+    within 15% (model: 0.188 linear, 0.172 plant; the plant's step is the larger 1 in-on-L1
+    endpoint move, and it has friction and amplifier limits the linear model does not). With
+    gravity on, the plant's 0.33 is higher: the loaded spine is top-heavy, and the linearization
+    drops gravity's negative stiffness, so the thesis' linear models understate the bench robot's
+    overshoot."""
+    length = inch(70.0)
+    linear = linear_step(PARAMS, robot="parallel", spine_length_m=length, load_kg=LOADED_KG)
+    weightless = RobotSettings(load_kg=LOADED_KG, gravity=False).validated(PARAMS)
+    plant = step_response(PARAMS, axis="x", spine_length_m=length, settings=weightless)
+    assert plant.endpoint_magnitude == pytest.approx(linear.endpoint_magnitude, rel=0.15)
+    on_the_bench = RobotSettings(load_kg=LOADED_KG).validated(PARAMS)
+    bench = step_response(PARAMS, axis="x", spine_length_m=length, settings=on_the_bench)
+    assert bench.endpoint_magnitude > 1.5 * linear.endpoint_magnitude
