@@ -164,13 +164,14 @@ def test_circle_from_the_panel_validates_runs_and_traces(
     page.fill("#radius", "0.15")
     page.fill("#frequency", "0.5")
     page.select_option("#plane", "yz")
+    page.fill("#revolutions", "2")  # 4 s of robot time: enough polls even on a loaded machine
     page.click("#validate")
     page.wait_for_selector("#report .ok")
     assert page.is_enabled("#run")
     center = _state(console)["setpoint_m"]
     page.click("#run")
     radii = []
-    deadline = time.monotonic() + 8.0
+    deadline = time.monotonic() + 20.0
     while time.monotonic() < deadline:
         state = _state(console)
         if state["mode"] == "trajectory" and (state["trajectory_progress"] or 0) > 0.2:

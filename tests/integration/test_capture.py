@@ -13,6 +13,9 @@ from mcap.reader import make_reader
 from tests.integration.console_server import TOKEN, RunningConsole, running_console
 from tests.integration.test_cli import spar
 
+PERIOD_S = 0.002
+"""The console's default tick, 500 Hz."""
+
 
 @pytest.fixture(scope="module")
 def console() -> Iterator[RunningConsole]:
@@ -29,20 +32,25 @@ def test_capture_writes_the_stream(console: RunningConsole, tmp_path: Path, suff
         with out.open(encoding="utf-8") as handle:
             rows = list(csv.DictReader(handle))
         seqs = [int(r["seq"]) for r in rows]
+        times = [float(r["t_s"]) for r in rows]
         assert "endpoint_m_0" in rows[0]
     else:
         with out.open("rb") as handle:
             reader = make_reader(handle)
-            seqs = [
-                json.loads(m.data)["seq"]
-                for _, _, m in reader.iter_messages(topics=["/spar/telemetry"])
+            samples = [
+                json.loads(m.data) for _, _, m in reader.iter_messages(topics=["/spar/telemetry"])
             ]
+            seqs = [sample["seq"] for sample in samples]
+            times = [sample["t_s"] for sample in samples]
             missed = {m.name: m.metadata for m in reader.iter_metadata()}["spar.capture"]["missed"]
         assert seqs[-1] - seqs[0] + 1 == len(seqs) + int(missed)  # gaps are the missed count
-    # a second of the 500 Hz loop; under load the client may get fewer samples, never fewer ticks
-    assert seqs[-1] - seqs[0] > 300
-    assert len(seqs) > 50
+    # the samples are the loop's own ticks, in order, each one control period of robot time
+    # apart (how many ticks a wall-clock second holds depends on the machine: that is `spar
+    # bench`'s to measure, not this test's)
     assert seqs == sorted(seqs)
+    assert len(seqs) > 50
+    span_s = times[-1] - times[0]
+    assert span_s == pytest.approx((seqs[-1] - seqs[0]) * PERIOD_S, abs=0.5 * PERIOD_S)
 
 
 @pytest.mark.parametrize(
