@@ -247,10 +247,7 @@ class BridgeBackend:
         if s.spine_mode != "active":
             return self.params.spine.passive_force_n
         if s.spine_reference == "minimum":
-            g = s.gravity
-            case = LoadCase(
-                load_mass_kg=s.load_kg, spine_gravity=g, load_gravity=g, counterbalance=g
-            )
+            case = LoadCase.robot(load_mass_kg=s.load_kg, gravity=s.gravity)
             needed = float(min_spine_force(self.params, self._reference, case))
             force = needed + self.params.spine.min_force_margin_n
         else:
@@ -292,8 +289,7 @@ class BridgeBackend:
             faults.append("thermal_fault:controller")
         endpoint = self._endpoint_from(feedback) if feedback is not None else self._reference
         s = self._settings
-        g = s.gravity
-        case = LoadCase(load_mass_kg=s.load_kg, spine_gravity=g, load_gravity=g, counterbalance=g)
+        case = LoadCase.robot(load_mass_kg=s.load_kg, gravity=s.gravity)
         tensions = np.maximum(cable_tensions(self.params, endpoint, spine_force, case), 0.0)
         self._heat(currents)
         joint = joint_from_endpoint(endpoint)

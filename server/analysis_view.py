@@ -388,10 +388,7 @@ def _steps(params: RobotParams, settings: RobotSettings, spine_length_m: float) 
 
 
 def _load_case(settings: RobotSettings) -> LoadCase:
-    g = settings.gravity  # as sim.robot.SimulatedRobot loads itself
-    return LoadCase(
-        load_mass_kg=settings.load_kg, spine_gravity=g, load_gravity=g, counterbalance=g
-    )
+    return LoadCase.robot(load_mass_kg=settings.load_kg, gravity=settings.gravity)
 
 
 def _fixed_spine_force_n(

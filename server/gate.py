@@ -148,12 +148,7 @@ class SafetyGate:
         check = check_workspace(self.params, x)
         if not check.inside:
             return str(check.reason), check.detail or ""
-        case = LoadCase(
-            load_mass_kg=load_kg,
-            spine_gravity=gravity,
-            load_gravity=gravity,
-            counterbalance=gravity,
-        )
+        case = LoadCase.robot(load_mass_kg=load_kg, gravity=gravity)
         needed = float(min_spine_force(self.params, x, case))
         if spine_mode == "passive":
             available = float(

@@ -93,10 +93,7 @@ def validate_trajectory(
             details[kind] = f"{float(values.max()):.3g} {unit}, above the {limit:.3g} {unit} limit"
 
     inside = ~outside
-    g = settings.gravity
-    case = LoadCase(
-        load_mass_kg=settings.load_kg, spine_gravity=g, load_gravity=g, counterbalance=g
-    )
+    case = LoadCase.robot(load_mass_kg=settings.load_kg, gravity=settings.gravity)
     needed = np.zeros(t.size)
     tensions = np.zeros((t.size, 3))
     if np.any(inside):

@@ -301,10 +301,7 @@ class SimulatedRobot:
         return min(max(force, 0.0), spine.active_force_max_n)
 
     def _load_case(self) -> LoadCase:
-        g = self._settings.gravity
-        return LoadCase(
-            load_mass_kg=self._settings.load_kg, spine_gravity=g, load_gravity=g, counterbalance=g
-        )
+        return LoadCase.robot(load_mass_kg=self._settings.load_kg, gravity=self._settings.gravity)
 
     # ----------------------------------------------------------------------------- state
     def copy(self) -> SimulatedRobot:

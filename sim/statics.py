@@ -64,6 +64,14 @@ class LoadCase:
     """Weight of the counterweight (False: the counterweight is removed)."""
 
     @classmethod
+    def robot(cls, *, load_mass_kg: float = 0.0, gravity: bool = True) -> LoadCase:
+        """The robot as an operator sets it: a load at the endpoint, and gravity on spine, load
+        and counterweight together (on the bench) or on none of them (the space case)."""
+        if not gravity:
+            return cls.weightless(load_mass_kg=load_mass_kg)
+        return cls(load_mass_kg=load_mass_kg)
+
+    @classmethod
     def weightless(cls, *, load_mass_kg: float = 0.0) -> LoadCase:
         """The same robot with every gravity term off (the space case of chapter 4, item 6)."""
         return cls(

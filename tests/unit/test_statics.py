@@ -222,3 +222,12 @@ def test_max_load_ends_of_its_range(params: RobotParams) -> None:
     # a load pulling the vertical endpoint straight up only ever tightens the cables
     upward = LoadCase(external_force_n=(0.0, 0.0, 1.0), spine_gravity=False, counterbalance=False)
     assert float(max_load(params, [0.0, 0.0, 1.5], 50.0, upward)) == math.inf
+
+
+def test_the_robot_load_case_switches_every_gravity_term_together() -> None:
+    """``LoadCase.robot``: the operator's gravity switch is all of spine, load and counterweight
+    (the bench) or none of them (the space case, ch 4 item 6)."""
+    assert LoadCase.robot(load_mass_kg=0.5) == LoadCase(load_mass_kg=0.5)
+    off = LoadCase.robot(load_mass_kg=0.5, gravity=False)
+    assert off == LoadCase.weightless(load_mass_kg=0.5)
+    assert not (off.spine_gravity or off.load_gravity or off.counterbalance)
