@@ -230,4 +230,4 @@ def test_the_robot_load_case_switches_every_gravity_term_together() -> None:
     assert LoadCase.robot(load_mass_kg=0.5) == LoadCase(load_mass_kg=0.5)
     off = LoadCase.robot(load_mass_kg=0.5, gravity=False)
     assert off == LoadCase.weightless(load_mass_kg=0.5)
-    assert not (off.spine_gravity or off.load_gravity or off.counterbalance)
+    assert (off.spine_gravity, off.load_gravity, off.counterbalance) == (False, False, False)
