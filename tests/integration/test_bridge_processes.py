@@ -9,7 +9,6 @@ from __future__ import annotations
 import itertools
 import json
 import subprocess
-import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -100,12 +99,12 @@ def test_killing_the_emulator_process_faults_and_a_new_one_recovers(tmp_path: Pa
         _client(url) as api,
     ):
         assert api.get("/api/health").json()["robot"] == f"tcp://127.0.0.1:{port}"
-        wait_for_state(api, lambda s: not s["faults"] and not s["estop"], 20.0)
-        killed_at = time.monotonic()
+        before = wait_for_state(api, lambda s: not s["faults"] and not s["estop"], 20.0)
         child.kill()
         faulted = wait_for_state(api, lambda s: s["estop"], 5.0)
-        # 10× the 50 ms timeout: room for the polling and a noisy machine
-        assert time.monotonic() - killed_at < 0.5
+        # within 10× the 50 ms timeout of the console's own (robot) time, polling included: a
+        # loaded machine slows the wall clock's view of it, not the console's
+        assert faulted["t_s"] - before["t_s"] < 0.5
         assert "link_lost" in (faulted["estop_reason"] or "")
         with _emulator(port):
             wait_for_state(api, lambda s: "link_lost" not in s["faults"], 20.0)
