@@ -331,11 +331,6 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
             )
         )
 
-    def stiffened(study: _Study, robot: Robot, loaded: bool, *, base: bool = False) -> float:
-        sweep = sweeps[study]
-        series = (sweep.base_magnitude if base else sweep.endpoint_magnitude)[(robot, loaded)]
-        return series[STIFFNESS_SCALES.index(10.0)] / series[STIFFNESS_SCALES.index(1.0)]
-
     ka = sweeps["actuator_stiffness_scale"]
     lower = all(bool(np.all(np.diff(s) < 0.0)) for s in ka.endpoint_magnitude.values()) and all(
         p < s
@@ -367,8 +362,8 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
         (False, "test_stiffer_actuators_help_the_unloaded_serial_endpoint_only_moderately"),
     ):
         p, s = (
-            stiffened("actuator_stiffness_scale", "parallel", loaded),
-            stiffened("actuator_stiffness_scale", "serial", loaded),
+            sweeps["actuator_stiffness_scale"].stiffening("parallel", loaded),
+            sweeps["actuator_stiffness_scale"].stiffening("serial", loaded),
         )
         ok = s > 0.5 and (p < 0.1 or not loaded)
         checks.append(
@@ -392,7 +387,7 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
             )
         )
     bases = {
-        (robot, loaded): stiffened("actuator_stiffness_scale", robot, loaded, base=True)
+        (robot, loaded): sweeps["actuator_stiffness_scale"].stiffening(robot, loaded, base=True)
         for robot in robots
         for loaded in loads
     }
@@ -454,15 +449,7 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
         )
     )
 
-    def peaks(omega: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
-        inner = (magnitude[1:-1] > magnitude[:-2]) & (magnitude[1:-1] > magnitude[2:])
-        result: np.ndarray = omega[1:-1][inner]
-        return result
-
-    resonant = {
-        key: peaks(fr.omega_rad_s, fr.omega_rad_s**2 * fr.force_to_actuator)
-        for key, fr in frequency.items()
-    }
+    resonant = {key: fr.open_loop_resonances_rad_s() for key, fr in frequency.items()}
     ok = all(bool(np.any(v > RESONANCES_ABOVE_RAD_S)) for v in resonant.values())
     checks.append(
         holds(

@@ -250,6 +250,15 @@ class Sweep:
     """(robot, loaded) → magnitude at each value."""
     base_magnitude: dict[tuple[Robot, bool], tuple[float, ...]]
 
+    def stiffening(
+        self, robot: Robot, loaded: bool, *, scale: float = 10.0, base: bool = False
+    ) -> float:
+        """A stiffness study's magnitude at ``scale`` times nominal over its magnitude at
+        nominal (figs 10.10/10.11: "drastically" or "moderately")."""
+        table = self.base_magnitude if base else self.endpoint_magnitude
+        series = table[(robot, loaded)]
+        return series[self.values.index(scale)] / series[self.values.index(1.0)]
+
 
 def chapter10_sweeps(params: RobotParams) -> list[Sweep]:
     """The three studies of figs 10.6–10.11: spine length, actuator stiffness Ka and rod
@@ -301,6 +310,15 @@ class FrequencyResponses:
     """|L1/L1ref| or |θm/θref|: the closed actuator loop."""
     reference_to_endpoint: FloatArray
     """|θ1e/θref|: the closed loop as the endpoint sees it."""
+
+    def open_loop_resonances_rad_s(self) -> FloatArray:
+        """The resonant peaks of the open loop (figs 10.4/10.5), rad/s. Open loop the robot
+        floats (no spring to ground), so force to position is a rigid mass's 1/(M·ω²) with the
+        resonances on it: they are the local maxima of ω²·|G|."""
+        shaped = self.omega_rad_s**2 * self.force_to_actuator
+        inner = (shaped[1:-1] > shaped[:-2]) & (shaped[1:-1] > shaped[2:])
+        peaks: FloatArray = self.omega_rad_s[1:-1][inner]
+        return peaks
 
 
 def frequency_responses(

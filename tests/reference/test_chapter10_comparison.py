@@ -49,6 +49,10 @@ def _sweeps() -> dict[str, Sweep]:
     return {sweep.parameter: sweep for sweep in chapter10_sweeps(PARAMS)}
 
 
+def _actuator_study() -> Sweep:
+    return _sweeps()["actuator_stiffness_scale"]
+
+
 @functools.cache
 def _frequency(robot: Robot, loaded: bool) -> FrequencyResponses:
     return frequency_responses(PARAMS, robot=robot, load_kg=LOADED_KG if loaded else 0.0)
@@ -137,14 +141,6 @@ def test_serial_base_magnitude_is_always_smaller(study: str) -> None:
         assert all(s < p for s, p in zip(serial, parallel, strict=True))
 
 
-def _stiffened(study: str, robot: Robot, loaded: bool, *, base: bool = False) -> float:
-    """Magnitude at 10× the nominal stiffness over the magnitude at nominal."""
-    sweep = _sweeps()[study]
-    table = sweep.base_magnitude if base else sweep.endpoint_magnitude
-    series = table[(robot, loaded)]
-    return series[STIFFNESS_SCALES.index(10.0)] / series[STIFFNESS_SCALES.index(1.0)]
-
-
 def test_stiffer_actuators_lower_every_endpoint_magnitude() -> None:
     """Fig 10.10: "For increasing actuator stiffness Ka the end magnitudes decrease for both
     manipulators and loadings", and the parallel one is below the serial one in every case."""
@@ -162,8 +158,8 @@ def test_stiffer_actuators_help_the_parallel_endpoint_drastically_the_serial_mod
     increasing the actuator stiffness whereas only a moderate improvement can be gained in the
     serial case" — loaded, 10× Ka: parallel to 1% of nominal, serial to 69%. Read as: the
     parallel falls to under a tenth, the serial keeps more than half."""
-    assert _stiffened("actuator_stiffness_scale", "parallel", True) < 0.1
-    assert _stiffened("actuator_stiffness_scale", "serial", True) > 0.5
+    assert _actuator_study().stiffening("parallel", True) < 0.1
+    assert _actuator_study().stiffening("serial", True) > 0.5
 
 
 @pytest.mark.xfail(
@@ -174,7 +170,7 @@ def test_stiffer_actuators_help_the_parallel_endpoint_drastically_the_serial_mod
 )
 def test_stiffer_actuators_help_the_unloaded_serial_endpoint_only_moderately() -> None:
     """Fig 10.10, the same statement unloaded."""
-    assert _stiffened("actuator_stiffness_scale", "serial", False) > 0.5
+    assert _actuator_study().stiffening("serial", False) > 0.5
 
 
 def test_stiffer_actuators_help_the_serial_base_drastically_the_parallel_moderately() -> None:
@@ -182,8 +178,8 @@ def test_stiffer_actuators_help_the_serial_base_drastically_the_parallel_moderat
     drastically but only moderately for the parallel case" — 10× Ka: serial base to under a
     tenth (model 0–8%), parallel keeps more than a quarter (28–50%)."""
     for loaded in LOADS:
-        assert _stiffened("actuator_stiffness_scale", "serial", loaded, base=True) < 0.1
-        assert _stiffened("actuator_stiffness_scale", "parallel", loaded, base=True) > 0.25
+        assert _actuator_study().stiffening("serial", loaded, base=True) < 0.1
+        assert _actuator_study().stiffening("parallel", loaded, base=True) > 0.25
 
 
 def test_stiffer_rod_raises_the_parallel_endpoint_and_lowers_the_serial() -> None:
@@ -215,21 +211,13 @@ def test_unloaded_serial_endpoint_wins_above_5_kr() -> None:
             assert parallel[k] > serial[k]
 
 
-def _peaks(omega: np.ndarray, magnitude: np.ndarray) -> np.ndarray:
-    inner = (magnitude[1:-1] > magnitude[:-2]) & (magnitude[1:-1] > magnitude[2:])
-    return omega[1:-1][inner]
-
-
 @pytest.mark.parametrize("robot", ROBOTS)
 @pytest.mark.parametrize("loaded", LOADS)
 def test_open_loop_has_damped_resonances_above_10_rad_s(robot: Robot, loaded: bool) -> None:
     """Figs 10.4/10.5: "frequency response from motor current to cable position show damped
-    resonant peaks above 10 r/s for both the loaded and unloaded cases". Open loop the robot
-    floats (no spring to ground), so the force-to-position response is a rigid mass's 1/(M·ω²)
-    with the resonances on it: they are the peaks of ω²·|G|."""
-    fr = _frequency(robot, loaded)
-    omega = fr.omega_rad_s
-    peaks = _peaks(omega, omega**2 * fr.force_to_actuator)
+    resonant peaks above 10 r/s for both the loaded and unloaded cases" (the peaks of ω²·|G|,
+    ``FrequencyResponses.open_loop_resonances_rad_s``)."""
+    peaks = _frequency(robot, loaded).open_loop_resonances_rad_s()
     assert np.any(peaks > RESONANCES_ABOVE_RAD_S), peaks
 
 
