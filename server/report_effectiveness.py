@@ -16,6 +16,7 @@ import numpy as np
 
 from server.analyses import compliance_document, power_document
 from server.report import Check, Section, holds, save_figure
+from sim.fits import at_or_above, line_r_squared
 from sim.params import RobotParams
 from sim.units import INCH_M, inch
 
@@ -27,16 +28,6 @@ _TANGENTIAL = ("+beta", "-beta", "+alpha", "-alpha")
 _LINEAR_FIT = 0.99
 """r² a straight-line fit must reach for a dependence to be called linear (as the tests)."""
 _READ_OFF_PLOT = 0.25
-
-
-def _r_squared(x: np.ndarray, y: np.ndarray) -> float:
-    fit = np.polyval(np.polyfit(x, y, 1), x)
-    return float(1.0 - np.var(y - fit) / np.var(y))
-
-
-def _from(values: np.ndarray, low: float) -> np.ndarray:
-    mask: np.ndarray = values >= low - 1e-9
-    return mask
 
 
 def power_effectiveness_section(params: RobotParams, out_dir: Path) -> Section:
@@ -82,7 +73,7 @@ def power_effectiveness_section(params: RobotParams, out_dir: Path) -> Section:
             test=_EFF + "test_radial_effectiveness_is_nearly_constant_and_lower_for_short_spines",
         )
     )
-    long = _from(lengths, inch(40.0))
+    long = at_or_above(lengths, inch(40.0))
     slopes = [
         float(np.polyfit(np.log(lengths[long]), np.log(case[key][long, j]), 1)[0])
         for case in (link, cable)
@@ -109,8 +100,8 @@ def power_effectiveness_section(params: RobotParams, out_dir: Path) -> Section:
         )
     )
     beta = link["+beta"]
-    from20 = _from(grid.spine_angle_rad, math.radians(20.0))
-    from30 = _from(lengths, inch(30.0))
+    from20 = at_or_above(grid.spine_angle_rad, math.radians(20.0))
+    from30 = at_or_above(lengths, inch(30.0))
     ok = (
         bool(np.all(beta[:, -1] < beta[:, 0]))
         and bool(np.all(np.diff(beta[:, from20], axis=1) < 0.0))
@@ -295,7 +286,7 @@ def compliance_section(params: RobotParams, out_dir: Path) -> Section:
         )
     )
     fits = [
-        max(_r_squared(lengths, 1.0 / beta[:, j]), _r_squared(lengths, beta[:, j]))
+        max(line_r_squared(lengths, 1.0 / beta[:, j]), line_r_squared(lengths, beta[:, j]))
         for j in range(len(angles))
     ]
     checks.append(
@@ -315,11 +306,11 @@ def compliance_section(params: RobotParams, out_dir: Path) -> Section:
     )
     stiffness = 1.0 / beta
     beta2 = angles**2
-    from40 = [int(i) for i in np.flatnonzero(_from(lengths, inch(40.0)))]
+    from40 = [int(i) for i in np.flatnonzero(at_or_above(lengths, inch(40.0)))]
 
     def quadratic(i: int) -> bool:
         return (
-            _r_squared(beta2, stiffness[i]) >= _LINEAR_FIT
+            line_r_squared(beta2, stiffness[i]) >= _LINEAR_FIT
             and float(np.polyfit(beta2, stiffness[i], 1)[0]) < 0.0
         )
 
@@ -330,7 +321,7 @@ def compliance_section(params: RobotParams, out_dir: Path) -> Section:
             "Fig 8.3: the iβ stiffness falls quadratically with spine angle (spines from 40 in)",
             thesis='"... and quadratically with increasing spine angle"',
             model=f"a line in β² fits it to r² ≥ "
-            f"{min(_r_squared(beta2, stiffness[i]) for i in from40):.4f}; "
+            f"{min(line_r_squared(beta2, stiffness[i]) for i in from40):.4f}; "
             f"{100 * min(drops):.0f}–{100 * max(drops):.0f}% lower at 60°",
             tolerance=f"r² ≥ {_LINEAR_FIT}, falling, by 60–75% at 60°",
             ok=ok,
@@ -338,7 +329,7 @@ def compliance_section(params: RobotParams, out_dir: Path) -> Section:
             test=_COMP + "test_beta_stiffness_falls_quadratically_with_spine_angle",
         )
     )
-    every = min(_r_squared(beta2, stiffness[i]) for i in range(len(lengths)))
+    every = min(line_r_squared(beta2, stiffness[i]) for i in range(len(lengths)))
     checks.append(
         holds(
             "Fig 8.3, at every spine length of the figure (20–80 in): quadratic in spine angle",
@@ -351,8 +342,8 @@ def compliance_section(params: RobotParams, out_dir: Path) -> Section:
             test=_COMP + "test_beta_stiffness_falls_quadratically_with_spine_angle_at_every_length",
         )
     )
-    from30 = _from(lengths, inch(30.0))
-    from50deg = _from(angles, math.radians(50.0))
+    from30 = at_or_above(lengths, inch(30.0))
+    from50deg = at_or_above(angles, math.radians(50.0))
     ok = (
         bool(np.allclose(alpha[:, 0], beta[:, 0], rtol=1e-9, atol=0.0))
         and bool(np.all(alpha[:, -1] < beta[:, -1]))
@@ -390,7 +381,7 @@ def compliance_section(params: RobotParams, out_dir: Path) -> Section:
     )
     alpha_rise = alpha[:, -1] / alpha[:, 0] - 1.0
     beta_rise = beta[:, -1] / beta[:, 0] - 1.0
-    from40_mask = _from(lengths, inch(40.0))
+    from40_mask = at_or_above(lengths, inch(40.0))
     ok = (
         bool(np.all(np.diff(alpha, axis=0) > 0.0))
         and bool(np.all(alpha_rise[from40_mask] < _READ_OFF_PLOT))

@@ -14,6 +14,7 @@ import numpy as np
 
 from server.analyses import loop_document, modes_document, workspace_document
 from server.report import Check, Section, Table, at_most, lbf_text, near, percent, save_figure
+from sim.fits import line_r_squared
 from sim.kinematics import (
     cable_lengths,
     endpoint_from_cable_lengths,
@@ -23,7 +24,7 @@ from sim.kinematics import (
 )
 from sim.params import RobotParams
 from sim.statics import LoadCase
-from sim.statics_map import StaticsMap
+from sim.statics_map import StaticsMap, spine_force_reach_m
 from sim.units import FOOT_M, INCH_M, LBF_N, inch, lbm
 
 __all__ = ["loop_section", "modes_section", "statics_section", "workspace_section"]
@@ -176,17 +177,9 @@ def workspace_section(params: RobotParams, out_dir: Path) -> Section:
 # --- ch 4: statics over the workspace -------------------------------------------------------------
 
 
-def _r_squared(x: np.ndarray, y: np.ndarray) -> float:
-    fit = np.polyval(np.polyfit(x, y, 1), x)
-    return float(1.0 - np.var(y - fit) / np.var(y))
-
-
 def statics_section(params: RobotParams, out_dir: Path) -> Section:
     """Ch 4 statics sweeps (figs 4.2–4.6) and the ch 2 preliminary figures."""
-    from scipy.optimize import brentq
-
     from server.plots import plot_statics_map
-    from sim.statics import min_spine_force
     from sim.statics_map import (
         BALANCE_ROD_EXTENSION_M,
         BALANCE_TENSION_MAX_N,
@@ -239,7 +232,7 @@ def statics_section(params: RobotParams, out_dir: Path) -> Section:
     checks: list[Check] = []
     # item 1
     r2 = min(
-        _r_squared(lengths, maps[key].max_tension_n[:, j])
+        line_r_squared(lengths, maps[key].max_tension_n[:, j])
         for key in ("unloaded_no_cb", "loaded_no_cb")
         for j in (6, 12)
     )
@@ -363,16 +356,14 @@ def statics_section(params: RobotParams, out_dir: Path) -> Section:
     holds_short = bool(passive_loaded.taut[lengths <= PASSIVE_LOADED_REACH_M + 1e-9].all())
     slack_long = not bool(passive_loaded.taut[lengths >= LOADED_DESIGN_REACH_M - 1e-9, -1].any())
 
-    def excess(length_m: float) -> float:
-        x = endpoint_from_spherical(
-            length_m, math.radians(60.0), np.linspace(0.0, 2.0 * math.pi, 120, endpoint=False)
-        )
-        return float(min_spine_force(params, x, loaded).max()) - PASSIVE_SPINE_FORCE_N
-
-    try:
-        crossing: float | None = float(brentq(excess, 4 * ft, 8 * ft))
-    except ValueError:  # no crossing between 4 and 8 ft
-        crossing = None
+    crossing = spine_force_reach_m(
+        params,
+        loaded,
+        PASSIVE_SPINE_FORCE_N,
+        spine_angle_rad=math.radians(60.0),
+        low_m=4 * ft,
+        high_m=8 * ft,
+    )
     crossing_ok = (
         crossing is not None
         and PASSIVE_LOADED_REACH_M <= crossing <= PASSIVE_LOADED_REACH_M * (1.0 + READ_OFF_PLOT)

@@ -42,6 +42,7 @@ __all__ = [
     "ZERO_G_FROM_LENGTH_M",
     "ZERO_G_MAX_TENSION_N",
     "StaticsMap",
+    "spine_force_reach_m",
     "statics_map",
 ]
 
@@ -145,3 +146,29 @@ def statics_map(
         spine_force_n=spine_force_n,
         taut=taut,
     )
+
+
+def spine_force_reach_m(
+    params: RobotParams,
+    case: LoadCase,
+    spine_force_n: float,
+    *,
+    spine_angle_rad: float,
+    low_m: float,
+    high_m: float,
+    base_angle_samples: int = BASE_ANGLE_SAMPLES,
+) -> float | None:
+    """The spine length in [low, high] at which the eq 4.5 minimum spine force, worst over the
+    base angle at ``spine_angle_rad``, reaches ``spine_force_n`` — how far a constant spine
+    force holds every cable taut (ch 4 item 4); None when it does not cross in the range."""
+    from scipy.optimize import brentq
+
+    alphas = np.linspace(0.0, 2.0 * math.pi, base_angle_samples, endpoint=False)
+
+    def excess(length_m: float) -> float:
+        x = endpoint_from_spherical(length_m, spine_angle_rad, alphas)
+        return float(min_spine_force(params, x, case).max()) - spine_force_n
+
+    if excess(low_m) * excess(high_m) > 0.0:
+        return None
+    return float(brentq(excess, low_m, high_m))

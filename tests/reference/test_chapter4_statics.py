@@ -12,11 +12,10 @@ import math
 
 import numpy as np
 import pytest
-from scipy.optimize import brentq
 
-from sim.kinematics import endpoint_from_spherical
+from sim.fits import line_r_squared
 from sim.params import RobotParams
-from sim.statics import LoadCase, min_spine_force
+from sim.statics import LoadCase
 from sim.statics_map import (
     BALANCE_ROD_EXTENSION_M,
     BALANCE_TENSION_MAX_N,
@@ -37,6 +36,7 @@ from sim.statics_map import (
     ZERO_G_FROM_LENGTH_M,
     ZERO_G_MAX_TENSION_N,
     StaticsMap,
+    spine_force_reach_m,
     statics_map,
 )
 from sim.units import foot, lbm
@@ -68,11 +68,6 @@ def _at(grid: StaticsMap, values: np.ndarray, length_m: float, angle_deg: float)
     return float(values[i, j])
 
 
-def _r_squared(x: np.ndarray, y: np.ndarray) -> float:
-    fit = np.polyval(np.polyfit(x, y, 1), x)
-    return float(1.0 - np.var(y - fit) / np.var(y))
-
-
 def test_item1_uncounterbalanced_tension_grows_linearly_with_length(params: RobotParams) -> None:
     """Item 1: "The uncounterbalanced spine has a linear relationship between cable tension and
     both spine length and spine angle." Against length a line fits to R² = 0.99998 (asserted
@@ -82,7 +77,7 @@ def test_item1_uncounterbalanced_tension_grows_linearly_with_length(params: Robo
     for case in (UNLOADED_NO_CB, LOADED_NO_CB):
         grid = _map(params, case)
         for j in (6, 12):  # 30° and 60°
-            assert _r_squared(grid.spine_length_m, grid.max_tension_n[:, j]) >= 0.999
+            assert line_r_squared(grid.spine_length_m, grid.max_tension_n[:, j]) >= 0.999
         assert np.all(np.diff(grid.max_tension_n[:, 1:], axis=1) > 0.0)
 
 
@@ -166,12 +161,15 @@ def test_item4_passive_25_lbf_fails_loaded_only_beyond_5_ft_at_60_deg(params: Ro
     assert bool(grid.taut[grid.spine_length_m <= PASSIVE_LOADED_REACH_M + 1e-9].all())
     assert not bool(grid.taut[grid.spine_length_m >= LOADED_DESIGN_REACH_M - 1e-9, -1].any())
 
-    def excess(length_m: float) -> float:
-        alphas = np.linspace(0.0, 2.0 * math.pi, 120, endpoint=False)
-        x = endpoint_from_spherical(length_m, math.radians(60.0), alphas)
-        return float(min_spine_force(params, x, LOADED).max()) - PASSIVE_SPINE_FORCE_N
-
-    crossing = brentq(excess, foot(4.0), foot(8.0))
+    crossing = spine_force_reach_m(
+        params,
+        LOADED,
+        PASSIVE_SPINE_FORCE_N,
+        spine_angle_rad=math.radians(60.0),
+        low_m=foot(4.0),
+        high_m=foot(8.0),
+    )
+    assert crossing is not None
     assert PASSIVE_LOADED_REACH_M <= crossing <= PASSIVE_LOADED_REACH_M * (1.0 + READ_OFF_PLOT)
 
 

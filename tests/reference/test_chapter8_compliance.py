@@ -14,7 +14,6 @@ import functools
 import math
 
 import numpy as np
-import numpy.typing as npt
 import pytest
 
 from sim.compliance import (
@@ -24,8 +23,8 @@ from sim.compliance import (
     relative_compliance,
 )
 from sim.effectiveness import effectiveness_map, spine_frame
+from sim.fits import at_or_above, line_r_squared
 from sim.kinematics import (
-    FloatArray,
     cable_lengths,
     endpoint_from_cable_lengths,
     endpoint_from_spherical,
@@ -51,16 +50,6 @@ KA_N_M = 1.0e6
 @functools.cache
 def _map() -> ComplianceMap:
     return compliance_map(PARAMS)
-
-
-def _r_squared(x: FloatArray, y: FloatArray) -> float:
-    fit = np.polyval(np.polyfit(x, y, 1), x)
-    return float(1.0 - np.var(y - fit) / np.var(y))
-
-
-def _from(values: FloatArray, low: float) -> npt.NDArray[np.bool_]:
-    """The grid values at or above ``low`` (allowing for the grid's rounding)."""
-    return values >= low - 1e-9
 
 
 @pytest.mark.parametrize(
@@ -126,7 +115,7 @@ def test_stiffest_radially_with_a_fairly_constant_radial_compliance() -> None:
     cosine = np.abs(np.einsum("ijk,jk->ij", grid.axes.vectors[..., :, 0], i_r))
     lean_deg = np.degrees(np.arccos(np.clip(cosine, 0.0, 1.0)))
     assert lean_deg.max() < 7.0
-    assert lean_deg[_from(grid.spine_length_m, inch(40.0))].max() < 2.0
+    assert lean_deg[at_or_above(grid.spine_length_m, inch(40.0))].max() < 2.0
 
 
 def test_beta_compliance_grows_as_the_square_of_spine_length() -> None:
@@ -156,8 +145,8 @@ def test_beta_stiffness_falls_linearly_with_spine_length() -> None:
     grid = _map()
     r, beta = grid.spine_length_m, grid.directional["beta"]
     for j in range(beta.shape[1]):
-        stiffness_linear = _r_squared(r, 1.0 / beta[:, j]) >= LINEAR_FIT
-        compliance_linear = _r_squared(r, beta[:, j]) >= LINEAR_FIT
+        stiffness_linear = line_r_squared(r, 1.0 / beta[:, j]) >= LINEAR_FIT
+        compliance_linear = line_r_squared(r, beta[:, j]) >= LINEAR_FIT
         assert stiffness_linear or compliance_linear
 
 
@@ -170,8 +159,8 @@ def test_beta_stiffness_falls_quadratically_with_spine_angle() -> None:
     grid = _map()
     stiffness = 1.0 / grid.directional["beta"]
     beta2 = grid.spine_angle_rad**2
-    for i in np.flatnonzero(_from(grid.spine_length_m, inch(40.0))):
-        assert _r_squared(beta2, stiffness[i]) >= LINEAR_FIT
+    for i in np.flatnonzero(at_or_above(grid.spine_length_m, inch(40.0))):
+        assert line_r_squared(beta2, stiffness[i]) >= LINEAR_FIT
         assert np.polyfit(beta2, stiffness[i], 1)[0] < 0.0
         assert 0.6 < 1.0 - stiffness[i, -1] / stiffness[i, 0] < 0.75
 
@@ -188,7 +177,7 @@ def test_beta_stiffness_falls_quadratically_with_spine_angle_at_every_length() -
     stiffness = 1.0 / grid.directional["beta"]
     beta2 = grid.spine_angle_rad**2
     for i in range(len(grid.spine_length_m)):
-        assert _r_squared(beta2, stiffness[i]) >= LINEAR_FIT
+        assert line_r_squared(beta2, stiffness[i]) >= LINEAR_FIT
 
 
 def test_alpha_is_stiffer_than_beta_away_from_the_vertical() -> None:
@@ -201,8 +190,8 @@ def test_alpha_is_stiffer_than_beta_away_from_the_vertical() -> None:
     alpha, beta = grid.directional["alpha"], grid.directional["beta"]
     assert alpha[:, 0] == pytest.approx(beta[:, 0], rel=EXACT)
     assert np.all(alpha[:, -1] < beta[:, -1])
-    from30 = _from(grid.spine_length_m, inch(30.0))
-    from50deg = _from(grid.spine_angle_rad, math.radians(50.0))
+    from30 = at_or_above(grid.spine_length_m, inch(30.0))
+    from50deg = at_or_above(grid.spine_angle_rad, math.radians(50.0))
     assert np.all(alpha[np.ix_(from30, from50deg)] < beta[np.ix_(from30, from50deg)])
 
 
@@ -229,8 +218,8 @@ def test_alpha_compliance_changes_little_with_spine_angle() -> None:
     alpha, beta = grid.directional["alpha"], grid.directional["beta"]
     assert np.all(np.diff(alpha, axis=0) > 0.0)
     alpha_rise, beta_rise = alpha[:, -1] / alpha[:, 0] - 1.0, beta[:, -1] / beta[:, 0] - 1.0
-    assert np.all(alpha_rise[_from(grid.spine_length_m, inch(40.0))] < READ_OFF_PLOT)
-    from30 = _from(grid.spine_length_m, inch(30.0))
+    assert np.all(alpha_rise[at_or_above(grid.spine_length_m, inch(40.0))] < READ_OFF_PLOT)
+    from30 = at_or_above(grid.spine_length_m, inch(30.0))
     assert np.all(alpha_rise[from30] < beta_rise[from30] / 3.0)
 
 

@@ -30,6 +30,8 @@ from sim.statics import (
     min_spine_force,
     solve_statics,
 )
+from sim.statics_map import spine_force_reach_m
+from sim.units import foot, lbf, lbm
 from tests.conftest import PARAMS, design_points, numeric_jacobian
 
 cases = st.builds(
@@ -231,3 +233,24 @@ def test_the_robot_load_case_switches_every_gravity_term_together() -> None:
     off = LoadCase.robot(load_mass_kg=0.5, gravity=False)
     assert off == LoadCase.weightless(load_mass_kg=0.5)
     assert (off.spine_gravity, off.load_gravity, off.counterbalance) == (False, False, False)
+
+
+def test_spine_force_reach_is_where_the_minimum_reaches_the_force(params: RobotParams) -> None:
+    """``spine_force_reach_m``: at the returned length the worst-case eq 4.5 minimum equals the
+    force; a force no pose in the range needs gives None."""
+    loaded = LoadCase(load_mass_kg=lbm(1.0))
+    reach = spine_force_reach_m(
+        params, loaded, lbf(25.0), spine_angle_rad=math.radians(60.0), low_m=foot(4), high_m=foot(8)
+    )
+    assert reach is not None
+    alphas = np.linspace(0.0, 2.0 * math.pi, 120, endpoint=False)
+    worst = min_spine_force(
+        params, endpoint_from_spherical(reach, math.radians(60.0), alphas), loaded
+    )
+    assert float(worst.max()) == pytest.approx(lbf(25.0), rel=1e-6)
+    assert (
+        spine_force_reach_m(
+            params, loaded, lbf(500.0), spine_angle_rad=0.5, low_m=foot(4), high_m=foot(8)
+        )
+        is None
+    )
