@@ -16,7 +16,7 @@ import numpy as np
 
 from server.analyses import compliance_document, power_document
 from server.report import Check, Section, holds, save_figure
-from sim.fits import at_or_above, line_r_squared
+from sim.fits import at_or_above, line_r_squared, log_log_slope
 from sim.params import RobotParams
 from sim.units import INCH_M, inch
 
@@ -75,7 +75,7 @@ def power_effectiveness_section(params: RobotParams, out_dir: Path) -> Section:
     )
     long = at_or_above(lengths, inch(40.0))
     slopes = [
-        float(np.polyfit(np.log(lengths[long]), np.log(case[key][long, j]), 1)[0])
+        log_log_slope(lengths[long], case[key][long, j])
         for case in (link, cable)
         for key in _TANGENTIAL
         for j in range(len(grid.spine_angle_rad))

@@ -9,7 +9,7 @@ import numpy.typing as npt
 
 from sim.kinematics import FloatArray
 
-__all__ = ["at_or_above", "line_r_squared"]
+__all__ = ["at_or_above", "line_r_squared", "log_log_slope"]
 
 
 def line_r_squared(x: npt.ArrayLike, y: npt.ArrayLike) -> float:
@@ -17,6 +17,13 @@ def line_r_squared(x: npt.ArrayLike, y: npt.ArrayLike) -> float:
     xs, ys = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     fit = np.polyval(np.polyfit(xs, ys, 1), xs)
     return float(1.0 - np.var(ys - fit) / np.var(ys))
+
+
+def log_log_slope(x: npt.ArrayLike, y: npt.ArrayLike) -> float:
+    """The exponent p of the least-squares power law y ∝ xᵖ (slope in log–log)."""
+    return float(
+        np.polyfit(np.log(np.asarray(x, dtype=float)), np.log(np.asarray(y, dtype=float)), 1)[0]
+    )
 
 
 def at_or_above(values: FloatArray, low: float) -> npt.NDArray[np.bool_]:

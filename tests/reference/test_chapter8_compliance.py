@@ -23,7 +23,7 @@ from sim.compliance import (
     relative_compliance,
 )
 from sim.effectiveness import effectiveness_map, spine_frame
-from sim.fits import at_or_above, line_r_squared
+from sim.fits import at_or_above, line_r_squared, log_log_slope
 from sim.kinematics import (
     cable_lengths,
     endpoint_from_cable_lengths,
@@ -127,7 +127,7 @@ def test_beta_compliance_grows_as_the_square_of_spine_length() -> None:
     r, rb = grid.spine_length_m, PARAMS.geometry.base_radius_m
     beta = grid.directional["beta"]
     assert beta[:, 0] == pytest.approx(2.0 * (r**2 + rb**2) / (3.0 * rb**2), rel=EXACT)
-    slopes = [float(np.polyfit(np.log(r), np.log(beta[:, j]), 1)[0]) for j in range(beta.shape[1])]
+    slopes = [log_log_slope(r, beta[:, j]) for j in range(beta.shape[1])]
     assert all(1.7 < s < 2.5 for s in slopes)
     assert np.all(np.diff(slopes) > 0.0)
 

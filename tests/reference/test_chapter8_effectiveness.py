@@ -28,6 +28,7 @@ from sim.effectiveness import (
     spine_frame,
     spine_power_ratio,
 )
+from sim.fits import log_log_slope
 from sim.kinematics import (
     FloatArray,
     cable_lengths,
@@ -52,10 +53,6 @@ TANGENTIAL = ("+beta", "-beta", "+alpha", "-alpha")
 @functools.cache
 def _map(spine_constant_ratio: float = SPINE_CONSTANT_RATIO) -> EffectivenessMap:
     return effectiveness_map(PARAMS, spine_constant_ratio=spine_constant_ratio)
-
-
-def _log_slope(x: FloatArray, y: FloatArray) -> float:
-    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
 def test_figure_conditions(params: RobotParams) -> None:
@@ -189,7 +186,7 @@ def test_tangential_effectiveness_falls_with_spine_length_as_1_over_length() -> 
         for key in TANGENTIAL:
             assert np.all(np.diff(case[key], axis=0) < 0.0), key
             for j in range(len(grid.spine_angle_rad)):
-                slope = _log_slope(grid.spine_length_m[long], case[key][long, j])
+                slope = log_log_slope(grid.spine_length_m[long], case[key][long, j])
                 assert slope == pytest.approx(-1.0, abs=0.25), (key, j)
 
 
