@@ -191,7 +191,6 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
         for robot, load in cases
     }
     loads = (False, True)
-    none_at_all = 1e-3  # a magnitude below 0.1% of the step: no oscillation past it at all
 
     def load_name(loaded: bool) -> str:
         return "loaded" if loaded else "unloaded"
@@ -233,20 +232,7 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
         "rod_stiffness_scale": "Kr",
     }
     for study, sweep in sweeps.items():
-        ok = True
-        for loaded in loads:
-            pairs_p = zip(
-                sweep.endpoint_magnitude[("parallel", loaded)],
-                sweep.base_magnitude[("parallel", loaded)],
-                strict=True,
-            )
-            pairs_s = zip(
-                sweep.endpoint_magnitude[("serial", loaded)],
-                sweep.base_magnitude[("serial", loaded)],
-                strict=True,
-            )
-            ok &= all(e < b for e, b in pairs_p)
-            ok &= all(e > b or max(e, b) < none_at_all for e, b in pairs_s)
+        ok = sweep.endpoint_against_base("parallel") and sweep.endpoint_against_base("serial")
         checks.append(
             holds(
                 f"The {names[study]} study: θe below θ1 for the parallel robot, above it for "
@@ -309,15 +295,7 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
         )
     )
     for study, sweep in sweeps.items():
-        ok = all(
-            s < p
-            for loaded in loads
-            for s, p in zip(
-                sweep.base_magnitude[("serial", loaded)],
-                sweep.base_magnitude[("parallel", loaded)],
-                strict=True,
-            )
-        )
+        ok = sweep.below_everywhere("serial", "parallel", base=True)
         checks.append(
             holds(
                 f"The {names[study]} study: the serial base magnitude is below the parallel's",
@@ -332,15 +310,9 @@ def chapter10_section(params: RobotParams, out_dir: Path) -> Section:
         )
 
     ka = sweeps["actuator_stiffness_scale"]
-    lower = all(bool(np.all(np.diff(s) < 0.0)) for s in ka.endpoint_magnitude.values()) and all(
-        p < s
-        for loaded in loads
-        for p, s in zip(
-            ka.endpoint_magnitude[("parallel", loaded)],
-            ka.endpoint_magnitude[("serial", loaded)],
-            strict=True,
-        )
-    )
+    lower = all(
+        bool(np.all(np.diff(s) < 0.0)) for s in ka.endpoint_magnitude.values()
+    ) and ka.below_everywhere("parallel", "serial")
     checks.append(
         holds(
             "Fig 10.10: stiffer actuators lower every endpoint magnitude, the parallel below the "

@@ -47,6 +47,7 @@ __all__ = [
     "LOADED_ENDPOINT_RATIO",
     "LOADED_KG",
     "MEASUREMENT_STEP_RAD",
+    "NO_OSCILLATION",
     "RESONANCES_ABOVE_RAD_S",
     "SERIAL_WINS_ABOVE_KR",
     "SHORT_UNLOADED_LENGTH_M",
@@ -68,6 +69,8 @@ NOMINAL_SPINE_M = inch(70.0)
 """Chapter 10's nominal spine length."""
 SPINE_LENGTHS_M = tuple(inch(v) for v in (40.0, 50.0, 60.0, 70.0, 80.0))
 """The spine-length study (figs 10.6/10.9): from near the shortest spine to the longest."""
+NO_OSCILLATION = 1e-3
+"""A magnitude below 0.1% of the step: the robot does not oscillate past the step at all."""
 STIFFNESS_SCALES = (0.5, 1.0, 2.0, 5.0, 10.0)
 """Multiples of the nominal Ka or Kr in the stiffness studies (figs 10.7/10.8, 10.10/10.11)."""
 
@@ -249,6 +252,31 @@ class Sweep:
     endpoint_magnitude: dict[tuple[Robot, bool], tuple[float, ...]]
     """(robot, loaded) → magnitude at each value."""
     base_magnitude: dict[tuple[Robot, bool], tuple[float, ...]]
+
+    def below_everywhere(self, lower: Robot, upper: Robot, *, base: bool = False) -> bool:
+        """Whether ``lower``'s endpoint (or base) magnitude is below ``upper``'s at every value
+        of the study, unloaded and loaded."""
+        table = self.base_magnitude if base else self.endpoint_magnitude
+        return all(
+            low < high
+            for loaded in (False, True)
+            for low, high in zip(table[(lower, loaded)], table[(upper, loaded)], strict=True)
+        )
+
+    def endpoint_against_base(self, robot: Robot) -> bool:
+        """Ch 10's "θe is always less than θ1 for the parallel case; while θe is always greater
+        than θ1 for the serial case", for ``robot`` at every value, unloaded and loaded; a case
+        where neither oscillates at all (:data:`NO_OSCILLATION`) is left out."""
+        for loaded in (False, True):
+            for end, base in zip(
+                self.endpoint_magnitude[(robot, loaded)],
+                self.base_magnitude[(robot, loaded)],
+                strict=True,
+            ):
+                holds = end < base if robot == "parallel" else end > base
+                if not holds and max(end, base) >= NO_OSCILLATION:
+                    return False
+        return True
 
     def stiffening(
         self, robot: Robot, loaded: bool, *, scale: float = 10.0, base: bool = False

@@ -40,8 +40,6 @@ pytestmark = pytest.mark.reference
 
 ROBOTS: tuple[Robot, Robot] = ("parallel", "serial")
 LOADS = (False, True)
-NONE_AT_ALL = 1e-3
-"""A magnitude below 0.1% of the step: that robot does not oscillate past the step at all."""
 
 
 @functools.cache
@@ -84,19 +82,8 @@ def test_endpoint_below_base_for_parallel_above_for_serial(study: str) -> None:
     is always greater than θ1 for the serial case" — in every case of every study, wherever
     the robot oscillates at all (the unloaded serial robot at 40 in does not)."""
     sweep = _sweeps()[study]
-    for loaded in LOADS:
-        for end, base in zip(
-            sweep.endpoint_magnitude[("parallel", loaded)],
-            sweep.base_magnitude[("parallel", loaded)],
-            strict=True,
-        ):
-            assert end < base
-        for end, base in zip(
-            sweep.endpoint_magnitude[("serial", loaded)],
-            sweep.base_magnitude[("serial", loaded)],
-            strict=True,
-        ):
-            assert end > base or max(end, base) < NONE_AT_ALL
+    assert sweep.endpoint_against_base("parallel")
+    assert sweep.endpoint_against_base("serial")
 
 
 def test_magnitudes_fall_as_the_spine_shortens() -> None:
@@ -134,11 +121,7 @@ def test_serial_base_magnitude_is_always_smaller(study: str) -> None:
     """Figs 10.9–10.11: "The base magnitudes of the serial manipulator are less than those of
     the parallel manipulator for all spine lengths and loads"; for Ka and Kr "just the opposite
     occurs with the base magnitudes, the serials are smaller than the parallels"."""
-    sweep = _sweeps()[study]
-    for loaded in LOADS:
-        parallel = sweep.base_magnitude[("parallel", loaded)]
-        serial = sweep.base_magnitude[("serial", loaded)]
-        assert all(s < p for s, p in zip(serial, parallel, strict=True))
+    assert _sweeps()[study].below_everywhere("serial", "parallel", base=True)
 
 
 def test_stiffer_actuators_lower_every_endpoint_magnitude() -> None:
@@ -147,10 +130,7 @@ def test_stiffer_actuators_lower_every_endpoint_magnitude() -> None:
     sweep = _sweeps()["actuator_stiffness_scale"]
     for key, series in sweep.endpoint_magnitude.items():
         assert np.all(np.diff(series) < 0.0), (key, series)
-    for loaded in LOADS:
-        parallel = sweep.endpoint_magnitude[("parallel", loaded)]
-        serial = sweep.endpoint_magnitude[("serial", loaded)]
-        assert all(p < s for p, s in zip(parallel, serial, strict=True))
+    assert sweep.below_everywhere("parallel", "serial")
 
 
 def test_stiffer_actuators_help_the_parallel_endpoint_drastically_the_serial_moderately() -> None:
