@@ -74,19 +74,28 @@ def plot_statics_map(grid: StaticsMap, path: Path, *, title: str) -> None:
 
 
 def plot_mode_shapes(documents: list[dict[str, Any]], path: Path, *, title: str) -> None:
-    """The lateral displacement along the spine in each mode (the layout of fig 9.4): pivot,
-    the base body's line out to the cylinder top, and the endpoint."""
+    """The parallel robot's modes (the layout of fig 9.4), one panel per spine length."""
+    _plot_spine_shapes(documents, path, title=title, robot="parallel")
+
+
+def _plot_spine_shapes(
+    documents: list[dict[str, Any]], path: Path, *, title: str, robot: str
+) -> None:
+    """The lateral displacement along the spine in the first two modes of ``robot``'s
+    documents (``{robot}_hz``, ``{robot}_shapes``): pivot, the base body's line out to the
+    cylinder top (θ1), and the endpoint (θ1e)."""
     fig = Figure(figsize=(4.0 * len(documents), 4.0), layout="constrained")
     axes = fig.subplots(1, len(documents), squeeze=False)[0]
     for ax, doc in zip(axes, documents, strict=True):
         r = doc["spine_length_m"]
-        for frequency, shape in zip(
-            doc["parallel_hz"][:2], doc["parallel_shapes"][:2], strict=True
+        for k, (frequency, shape) in enumerate(
+            zip(doc[f"{robot}_hz"][:2], doc[f"{robot}_shapes"][:2], strict=True)
         ):
-            base, end = shape["theta1"], shape["theta1e"]
             along = [0.0, 0.5 * r, r]
-            lateral = [0.0, 0.5 * r * base, r * end]
-            ax.plot(lateral, along, marker="o", label=f"{frequency:.2f} Hz")
+            lateral = [0.0, 0.5 * r * shape["theta1"], r * shape["theta1e"]]
+            ax.plot(
+                lateral, along, marker="os"[k], label=f"{robot} mode {k + 1}: {frequency:.2f} Hz"
+            )
         ax.axvline(0.0, color="grey", linewidth=0.8)
         ax.set_title(f"R = {r:.3f} m")
         ax.set_xlabel("lateral displacement (scaled)")
@@ -293,27 +302,8 @@ def plot_compliance(grid: ComplianceMap, path: Path, *, title: str) -> None:
 
 
 def plot_serial_mode_shapes(documents: list[dict[str, Any]], path: Path, *, title: str) -> None:
-    """The serial robot's modes beside the parallel robot's (figs 9.4/9.5): the lateral line of
-    the base body (θ1) and of the endpoint (θ1e) along the spine, one panel per spine length."""
-    fig = Figure(figsize=(4.0 * len(documents), 4.0), layout="constrained")
-    axes = fig.subplots(1, len(documents), squeeze=False)[0]
-    for ax, doc in zip(axes, documents, strict=True):
-        r = doc["spine_length_m"]
-        for k, (frequency, shape) in enumerate(
-            zip(doc["serial_hz"][:2], doc["serial_shapes"][:2], strict=True)
-        ):
-            along = [0.0, 0.5 * r, r]
-            lateral = [0.0, 0.5 * r * shape["theta1"], r * shape["theta1e"]]
-            ax.plot(
-                lateral, along, marker="os"[k], label=f"serial mode {k + 1}: {frequency:.2f} Hz"
-            )
-        ax.axvline(0.0, color="grey", linewidth=0.8)
-        ax.set_title(f"R = {r:.3f} m")
-        ax.set_xlabel("lateral displacement (scaled)")
-        ax.set_ylabel("along the spine [m]")
-        ax.legend(fontsize="small")
-    fig.suptitle(title)
-    fig.savefig(path, dpi=110)
+    """The equivalent serial robot's modes (the layout of fig 9.5), one panel per length."""
+    _plot_spine_shapes(documents, path, title=title, robot="serial")
 
 
 _CASE_STYLE = {
