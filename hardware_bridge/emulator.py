@@ -167,6 +167,11 @@ class Emulator:
         while outbox and outbox[0][0] <= now:
             link.write(outbox.popleft()[1])
 
+    def _hello(self, link: Link) -> None:
+        """Answer a HELLO: the protocol version, the rates and the watchdog (docs/protocol.md)."""
+        rate = int(self.tick_hz)
+        link.send(MessageType.HELLO, PROTOCOL_VERSION, rate, rate, int(1000 * self.watchdog_s))
+
     def _run_session(self, link: Link) -> None:
         try:
             hello = link.wait_for(MessageType.HELLO, 2.0)
@@ -176,13 +181,7 @@ class Emulator:
         if int(hello.values()[0]) != PROTOCOL_VERSION:
             link.close()
             return
-        link.send(
-            MessageType.HELLO,
-            PROTOCOL_VERSION,
-            int(self.tick_hz),
-            int(self.tick_hz),
-            int(1000 * self.watchdog_s),
-        )
+        self._hello(link)
         session = _Session(link=link, last_reference_s=time.monotonic())
         period = 1.0 / self.tick_hz
         next_tick = time.perf_counter()
@@ -195,13 +194,7 @@ class Emulator:
             if link.received_at.get(MessageType.HELLO, 0.0) > last_seen:
                 # a HELLO within a session restarts it: the e-stop is cleared
                 session.estop = False
-                link.send(
-                    MessageType.HELLO,
-                    PROTOCOL_VERSION,
-                    int(self.tick_hz),
-                    int(self.tick_hz),
-                    int(1000 * self.watchdog_s),
-                )
+                self._hello(link)
             if link.received_at.get(MessageType.ESTOP, 0.0) > last_seen:
                 session.estop = True
                 link.send(MessageType.ESTOP_ACK)
