@@ -26,12 +26,6 @@ from tests.integration.console_server import TOKEN, RunningConsole, running_cons
 PARAMS = thesis()
 
 
-@pytest.fixture(scope="module")
-def console() -> Iterator[RunningConsole]:
-    with running_console() as running:
-        yield running
-
-
 @pytest.fixture
 def api(console: RunningConsole) -> Iterator[httpx.Client]:
     with console.client() as client:

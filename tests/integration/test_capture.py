@@ -4,23 +4,16 @@ from __future__ import annotations
 
 import csv
 import json
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from mcap.reader import make_reader
 
-from tests.integration.console_server import TOKEN, RunningConsole, running_console
+from tests.integration.console_server import TOKEN, RunningConsole
 from tests.integration.test_cli import spar
 
 PERIOD_S = 0.002
 """The console's default tick, 500 Hz."""
-
-
-@pytest.fixture(scope="module")
-def console() -> Iterator[RunningConsole]:
-    with running_console() as running:
-        yield running
 
 
 @pytest.mark.parametrize("suffix", [".mcap", ".csv"])

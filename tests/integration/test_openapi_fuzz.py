@@ -3,26 +3,18 @@ the schema gets a 5xx from a real console on loopback."""
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from typing import Any
 
-import pytest
 import schemathesis
 from hypothesis import HealthCheck, settings
 
 from server.app import ConsoleConfig, create_app
 from sim.presets import thesis
-from tests.integration.console_server import TOKEN, RunningConsole, running_console
+from tests.integration.console_server import TOKEN, RunningConsole
 
 SCHEMA = schemathesis.openapi.from_dict(
     create_app(ConsoleConfig(params=thesis(), token=TOKEN)).openapi()
 )
-
-
-@pytest.fixture(scope="module")
-def console() -> Iterator[RunningConsole]:
-    with running_console() as running:
-        yield running
 
 
 @SCHEMA.parametrize()

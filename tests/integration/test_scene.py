@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -13,13 +12,7 @@ from websockets.sync.client import connect
 from websockets.typing import Subprotocol
 
 from server.scene import RobotScene
-from tests.integration.console_server import TOKEN, RunningConsole, running_console
-
-
-@pytest.fixture(scope="module")
-def console() -> Iterator[RunningConsole]:
-    with running_console() as running:
-        yield running
+from tests.integration.console_server import TOKEN, RunningConsole
 
 
 def test_viser_client_is_served_behind_the_token(console: RunningConsole) -> None:

@@ -15,15 +15,9 @@ from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
 
 from server.telemetry import TelemetrySample
-from tests.integration.console_server import TOKEN, RunningConsole, running_console, wait_for_state
+from tests.integration.console_server import TOKEN, RunningConsole, wait_for_state
 
 HOME = [0.0, 0.0, 1.4986]  # the simulated robot starts vertical, mid-range
-
-
-@pytest.fixture(scope="module")
-def console() -> Iterator[RunningConsole]:
-    with running_console() as running:
-        yield running
 
 
 @pytest.fixture

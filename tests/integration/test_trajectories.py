@@ -12,15 +12,9 @@ import numpy as np
 import pytest
 
 from sim.units import foot, inch
-from tests.integration.console_server import RunningConsole, running_console
+from tests.integration.console_server import RunningConsole
 
 CENTER = [0.0, 0.0, inch(55.0)]
-
-
-@pytest.fixture(scope="module")
-def console() -> Iterator[RunningConsole]:
-    with running_console() as running:
-        yield running
 
 
 @pytest.fixture
