@@ -34,6 +34,7 @@ from sim.flexible import (
     COORDINATES,
     cable_position_gain,
     cable_rate_gain,
+    closed_loop,
     closed_loop_state_matrix,
     linear_model,
 )
@@ -159,12 +160,9 @@ def _loop(
     )
     a3s, b3s = serial_closed_loop(serial)
     n = len(SERIAL_COORDINATES)
-    m_inv = np.linalg.inv(serial.mass)
-    open_a = np.block(
-        [
-            [-m_inv @ serial.damping, -m_inv @ serial.stiffness],
-            [np.eye(n), np.zeros((n, n))],
-        ]
+    no_gain = np.zeros_like(serial.position_gain)
+    open_a, _ = closed_loop(
+        serial.mass, serial.damping, serial.stiffness, position_gain=no_gain, rate_gain=no_gain
     )
     force = np.zeros(2 * n)
     force[0] = 1.0 / serial.mass[0, 0]

@@ -39,6 +39,7 @@ __all__ = [
     "cable_drive_stiffness",
     "cable_position_gain",
     "cable_rate_gain",
+    "closed_loop",
     "closed_loop_state_matrix",
     "cylinder_top_m",
     "linear_model",
@@ -237,18 +238,38 @@ def closed_loop_state_matrix(
 
     The gain matrices Kp, Kv of Appendix 9.3 act on the drum coordinates only.
     """
-    n = model.mass.shape[0]
-    m_inv = np.linalg.inv(model.mass)
+    return closed_loop(
+        model.mass,
+        model.damping,
+        model.stiffness,
+        position_gain=np.full(3, position_gain_n_m),
+        rate_gain=np.full(3, rate_gain_n_s_m),
+    )
+
+
+def closed_loop(
+    mass: FloatArray,
+    damping: FloatArray,
+    stiffness: FloatArray,
+    *,
+    position_gain: FloatArray,
+    rate_gain: FloatArray,
+) -> tuple[FloatArray, FloatArray]:
+    """(A, B) of M q̈ + B q̇ + K q = Q closed by position and rate loops on the first
+    ``len(position_gain)`` coordinates (the actuators), state (q̇, q), inputs their references:
+    eqs 9.13/9.14 for either robot; zero gains give the open loop of eq 9.12."""
+    n, k = mass.shape[0], len(position_gain)
+    m_inv = np.linalg.inv(mass)
     kp = np.zeros((n, n))
     kv = np.zeros((n, n))
-    kp[:3, :3] = np.eye(3) * position_gain_n_m
-    kv[:3, :3] = np.eye(3) * rate_gain_n_s_m
-    a3 = np.block(
+    kp[:k, :k] = np.diag(position_gain)
+    kv[:k, :k] = np.diag(rate_gain)
+    a = np.block(
         [
-            [-m_inv @ (model.damping + kv), -m_inv @ (model.stiffness + kp)],
+            [-m_inv @ (damping + kv), -m_inv @ (stiffness + kp)],
             [np.eye(n), np.zeros((n, n))],
         ]
     )
-    b3 = np.zeros((2 * n, 3))
-    b3[:n, :] = m_inv[:, :3] * position_gain_n_m
-    return a3, b3
+    b = np.zeros((2 * n, k))
+    b[:n, :] = m_inv[:, :k] * position_gain
+    return a, b

@@ -30,6 +30,7 @@ from sim.flexible import (
     cable_drive_stiffness,
     cable_position_gain,
     cable_rate_gain,
+    closed_loop,
     rod_bending_stiffness,
     spine_inertia,
 )
@@ -132,21 +133,13 @@ def serial_closed_loop(
 ) -> tuple[FloatArray, FloatArray]:
     """(A3s, B3s) of chapter 9's serial closed loop, state (q̇, q), inputs the θm and R
     references (rad, m)."""
-    n = model.mass.shape[0]
-    m_inv = np.linalg.inv(model.mass)
-    kp = np.zeros((n, n))
-    kv = np.zeros((n, n))
-    kp[:2, :2] = np.diag(model.position_gain)
-    kv[:2, :2] = np.diag(model.rate_gain) if rate_feedback else 0.0
-    a3 = np.block(
-        [
-            [-m_inv @ (model.damping + kv), -m_inv @ (model.stiffness + kp)],
-            [np.eye(n), np.zeros((n, n))],
-        ]
+    return closed_loop(
+        model.mass,
+        model.damping,
+        model.stiffness,
+        position_gain=model.position_gain,
+        rate_gain=model.rate_gain if rate_feedback else np.zeros_like(model.rate_gain),
     )
-    b3 = np.zeros((2 * n, 2))
-    b3[:n, :] = m_inv[:, :2] * model.position_gain
-    return a3, b3
 
 
 def serial_modes(
